@@ -1,0 +1,208 @@
+"""SMC and ISMC heading controllers as python-control IO systems."""
+
+import control as ct
+
+from ._laws import BOUNDARY_LAYERS, sliding_mode_law
+from ._parameters import SteeringParameters
+from ._validation import check_choice, check_name, check_real
+
+__all__ = ["smc_controller", "ismc_controller"]
+
+#: Names of the gains, which are the controllers' python-control parameters.
+GAINS = ("a1", "a2", "beta", "eps")
+
+SMC_LAWS = ("corrected", "sign-fixed", "printed")
+ISMC_LAWS = ("corrected", "reused", "sign-fixed", "printed")
+
+
+def check_gains(gains):
+    """Validate a mapping of gains (any subset of :data:`GAINS`); return floats."""
+    checked = {}
+    for key, value in gains.items():
+        checked[key] = check_real(key, value, nonnegative=key == "a2", positive=key != "a2")
+    return checked
+
+
+def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, integral):
+    if not isinstance(model, SteeringParameters):
+        raise TypeError(
+            f"model must be a SteeringParameters (the controller's nominal model), "
+            f"got {type(model).__name__}"
+        )
+    gains = check_gains(gains)
+    check_choice("law", law, laws)
+    check_choice("boundary", boundary, tuple(BOUNDARY_LAYERS))
+    for flag, value in (("wrap", wrap), ("feedforward", feedforward)):
+        if not isinstance(value, bool):
+            raise TypeError(f"{flag} must be True or False, got {value!r}")
+    check_name("name", name)
+
+    # The nominal model is closed over, never a python-control parameter: a
+    # perturbed plant passed as ``params`` must not perturb the controller.
+    nominal = model.as_dict()
+    reference = ["psi_d", "r_d", "rdot_d"] if feedforward else ["psi_d"]
+    options = {"boundary": boundary, "law": law, "wrap": wrap}
+
+    def output(t, x, u, params):
+        if feedforward:
+            psi_d, r_d, rdot_d, v, r, psi = u
+        else:
+            (psi_d, v, r, psi), r_d, rdot_d = u, 0.0, 0.0
+        z = x[0] if integral else 0.0
+        a2 = params["a2"] if integral else 0.0
+        return sliding_mode_law(
+            psi_d, r_d, rdot_d, v, r, psi, z, nominal,
+            params["a1"], a2, params["beta"], params["eps"], **options,
+        )
+
+    def update(t, x, u, params):
+        # z' = e1
+        return [output(t, x, u, params)[2]]
+
+    signals = {"inputs": reference + ["v", "r", "psi"], "outputs": ["tau", "s", "e1"]}
+    if integral:
+        return ct.nlsys(update, output, states=["z"], params=gains, name=name, **signals)
+    return ct.nlsys(None, output, params=gains, name=name, **signals)
+
+
+_COMMON_DOC = """
+    model : SteeringParameters, optional
+        The controller's nominal model, fixed when it is built (default
+        :meth:`SteeringParameters.paper`). It is not a python-control
+        parameter, so perturbing the plant through ``params`` leaves it alone.
+    a1 : float, optional
+        Slope of the sliding surface [1/s], > 0 (default 1.0; the paper only
+        says ``a1 > 0``).{a2}
+    beta : float, optional
+        Switching gain [rad/s²], > 0 (default 20, Table II).
+    eps : float, optional
+        Boundary-layer width [rad/s], > 0 (default 0.5, Table II).
+    law : {laws}, optional
+        Which control law: ``'corrected'`` (default) is the law the Lyapunov
+        argument (16) needs; ``'printed'`` is the paper's {eq} as printed;
+        ``'sign-fixed'`` mends only its sign{reused}. See the errata page.
+    boundary : {{'sat', 'tanh'}}, optional
+        Boundary-layer function; ``'sat'`` (the paper's) by default.
+    wrap : bool, optional
+        Wrap the heading error to ``(-pi, pi]`` so the vehicle turns the
+        short way. Default False: ``e1 = psi - psi_d``, as in the paper.
+    feedforward : bool, optional
+        If True, add the inputs ``r_d`` [rad/s] and ``rdot_d`` [rad/s²] for
+        a time-varying reference; default False (constant reference: both 0).
+    name : str, optional
+        System name (default ``{name!r}``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``psi_d`` [rad] (then ``r_d``, ``rdot_d`` with `feedforward`)
+        and the measured ``v`` [m/s], ``r`` [rad/s], ``psi`` [rad]; outputs
+        ``tau`` (yaw moment [N·m]), ``s`` (sliding variable [rad/s]) and
+        ``e1`` (heading error [rad]).{state} The gains are its python-control
+        parameters, under the names {gains}.
+
+    Raises
+    ------
+    TypeError
+        If `model` is not a SteeringParameters, a gain is not a real number,
+        a flag is not a bool, or `name` is not a str.
+    ValueError
+        If a gain is not finite or out of range, or `law` or `boundary` is
+        not one of the accepted names.
+"""
+
+
+def smc_controller(
+    model=None, a1=1.0, beta=20.0, eps=0.5, *,
+    law="corrected", boundary="sat", wrap=False, feedforward=False, name="smc",
+):
+    return _controller(
+        SteeringParameters.paper() if model is None else model,
+        {"a1": a1, "beta": beta, "eps": eps},
+        law, SMC_LAWS, boundary, wrap, feedforward, name, integral=False,
+    )
+
+
+smc_controller.__doc__ = (
+    """Build the boundary-layer sliding mode heading controller, eq. (9)-(14).
+
+    A static IO system: surface ``S = a1 e1 + e1'`` and the corrected law
+    ``tau = -f + (I_z - N_rdot) [rdot_d - a1 e1' - beta sat(S / eps)]``
+    (with the controller's nominal ``f`` and inertia).
+
+    Parameters
+    ----------"""
+    + _COMMON_DOC.format(
+        a2="", laws="{'corrected', 'sign-fixed', 'printed'}", eq="(14)", reused="",
+        name="smc", state="", gains="``a1``, ``beta``, ``eps``",
+    )
+    + """
+    See Also
+    --------
+    ismc_controller, closed_loop
+
+    Examples
+    --------
+    >>> from auv_control import smc_controller
+    >>> smc = smc_controller(a1=1.0, beta=20.0, eps=0.5)
+    >>> smc.input_labels, smc.output_labels
+    (['psi_d', 'v', 'r', 'psi'], ['tau', 's', 'e1'])
+    >>> smc.params
+    {'a1': 1.0, 'beta': 20.0, 'eps': 0.5}
+    """
+)
+
+
+def ismc_controller(
+    model=None, a1=1.0, a2=0.25, beta=20.0, eps=0.5, *,
+    law="corrected", boundary="sat", wrap=False, feedforward=False, name="ismc",
+):
+    return _controller(
+        SteeringParameters.paper() if model is None else model,
+        {"a1": a1, "a2": a2, "beta": beta, "eps": eps},
+        law, ISMC_LAWS, boundary, wrap, feedforward, name, integral=True,
+    )
+
+
+ismc_controller.__doc__ = (
+    """Build the integral sliding mode heading controller, eq. (21)-(22).
+
+    Surface ``S_R = a1 e1 + e1' + a2 z`` with the state ``z`` the integral
+    of ``e1``, and the corrected law
+    ``tau = -f + (I_z - N_rdot) [rdot_d - a1 e1' - a2 e1 - beta sat(S_R / eps)]``,
+    whose ``-a2 e1`` cancels the integral's derivative so that
+    ``S_R' = -beta sat(S_R / eps)`` on the nominal plant.
+
+    Parameters
+    ----------"""
+    + _COMMON_DOC.format(
+        a2="""
+    a2 : float, optional
+        Integral gain of the surface (21) [1/s²], >= 0 (default 0.25 =
+        a1²/4, so that the error dynamics inside the layer,
+        ``s² + a1 s + a2``, are critically damped).""",
+        laws="{'corrected', 'reused', 'sign-fixed', 'printed'}", eq="(22)",
+        reused="; ``'reused'`` is the corrected (14) with ``S_R`` and no "
+        "``-a2 e1`` term, which is what the paper's text does",
+        name="ismc", state=" One state, ``z`` [rad·s]: the integral of ``e1``.",
+        gains="``a1``, ``a2``, ``beta``, ``eps``",
+    )
+    + """
+    See Also
+    --------
+    smc_controller, closed_loop
+
+    Notes
+    -----
+    Starting ``z`` at ``-(a1 e1(0) + e1'(0)) / a2`` puts ``S_R(0) = 0``: no
+    reaching phase. Pass it in `x0` of :func:`simulate`, e.g.
+    ``x0={'psi': 1.0, 'z': -1.0 * a1 / a2}``.
+
+    Examples
+    --------
+    >>> from auv_control import ismc_controller
+    >>> ismc = ismc_controller(a1=1.0, a2=0.25)
+    >>> ismc.state_labels, ismc.output_labels
+    (['z'], ['tau', 's', 'e1'])
+    """
+)

@@ -1,0 +1,137 @@
+r"""The sliding-mode control laws, as pure functions (SMC eq. 9-14, ISMC eq. 21-22).
+
+The corrected law, the one the Lyapunov step (16) needs, is
+
+.. math::
+
+    \tau = -\hat f(v, r) + (\hat I_z - \hat N_{\dot r})
+        \left[\ddot\psi_d - a_1 \dot e_1 - a_2 e_1 - \beta\,\mathrm{sat}(S/\varepsilon)\right]
+
+with :math:`S = a_1 e_1 + \dot e_1 + a_2 \int e_1\,dt` (``a2 = 0`` for the SMC)
+and hats marking the controller's nominal model. The IO systems and the batched
+simulator call :func:`sliding_mode_law`; nothing else writes the law again.
+"""
+
+import numpy as np
+
+from ._dynamics import yaw_inertia, yaw_moment
+
+__all__ = ["sliding_mode_law", "heading_error"]
+
+#: Boundary-layer functions: the paper's saturation, or a smooth tanh.
+BOUNDARY_LAYERS = {"sat": lambda x: np.clip(x, -1.0, 1.0), "tanh": np.tanh}
+
+#: Variants of the law. ``(scale_f, sign, cancel_integral)``: whether the yaw
+#: inertia multiplies ``f`` as printed, the sign of the switching term, and
+#: whether the equivalent control cancels the integral's derivative ``a2 e1``.
+LAWS = {
+    "corrected": (False, -1.0, True),
+    "reused": (False, -1.0, False),
+    "sign-fixed": (True, -1.0, False),
+    "printed": (True, +1.0, False),
+}
+
+
+def heading_error(psi, psi_d, wrap=False):
+    """Heading error ``e1 = psi - psi_d`` of eq. (7) [rad].
+
+    Parameters
+    ----------
+    psi : float or ndarray
+        Heading [rad].
+    psi_d : float or ndarray
+        Desired heading [rad].
+    wrap : bool, optional
+        If True, wrap the error to ``(-pi, pi]`` so the vehicle turns the short
+        way; default False (the error is the plain difference, as in the paper).
+
+    Returns
+    -------
+    float or ndarray
+        The error [rad].
+
+    Examples
+    --------
+    >>> from auv_control import heading_error
+    >>> heading_error(1.0, 0.25)
+    0.75
+    >>> round(float(heading_error(3.5, -3.0, wrap=True)), 6)
+    0.216815
+    """
+    e1 = psi - psi_d
+    if wrap:
+        e1 = e1 - 2.0 * np.pi * np.ceil((e1 - np.pi) / (2.0 * np.pi))
+    return e1
+
+
+def sliding_mode_law(
+    psi_d, r_d, rdot_d, v, r, psi, z, model, a1, a2, beta, eps,
+    *, boundary="sat", law="corrected", wrap=False,
+):
+    r"""Yaw moment, sliding variable and heading error of the (I)SMC.
+
+    Parameters
+    ----------
+    psi_d, r_d, rdot_d : float or ndarray
+        Desired heading [rad], its rate [rad/s] and acceleration [rad/s²].
+    v, r, psi : float or ndarray
+        Measured sway velocity [m/s], yaw rate [rad/s] and heading [rad].
+    z : float or ndarray
+        Integral of the heading error [rad·s] (the ISMC's state; 0 for SMC).
+    model : Mapping
+        The controller's nominal coefficients by field name.
+    a1 : float or ndarray
+        Sliding-surface slope [1/s], > 0.
+    a2 : float or ndarray
+        Integral gain of the ISMC surface (21) [1/s²], >= 0; 0 gives the SMC.
+    beta : float or ndarray
+        Switching gain [rad/s²], > 0.
+    eps : float or ndarray
+        Boundary-layer width [rad/s], > 0.
+    boundary : {'sat', 'tanh'}, optional
+        Boundary-layer function; ``'sat'`` (the paper's) by default.
+    law : {'corrected', 'reused', 'sign-fixed', 'printed'}, optional
+        ``'corrected'`` (default) is the law the Lyapunov argument needs;
+        ``'reused'`` is it without the ``-a2 e1`` term (the paper reuses (14)
+        for the ISMC); ``'printed'`` is (14)/(22) as printed, with ``f`` inside
+        the bracket and ``+beta``; ``'sign-fixed'`` is the printed law with
+        only the sign mended.
+    wrap : bool, optional
+        Wrap the heading error to ``(-pi, pi]``; default False.
+
+    Returns
+    -------
+    tau : float or ndarray
+        Control yaw moment [N·m].
+    s : float or ndarray
+        Sliding variable ``a1 e1 + e1' + a2 z`` [rad/s].
+    e1 : float or ndarray
+        Heading error [rad].
+
+    Notes
+    -----
+    The corrected law gives, for the nominal plant and ``d = 0``,
+    :math:`\dot S = -\beta\,\mathrm{sat}(S/\varepsilon)`.
+
+    Examples
+    --------
+    At rest, 1 rad off, the SMC of the paper's gains saturates at
+    ``-(I_z - N_rdot) beta``:
+
+    >>> from auv_control import SteeringParameters, sliding_mode_law
+    >>> model = SteeringParameters.paper().as_dict()
+    >>> tau, s, e1 = sliding_mode_law(0, 0, 0, 0, 0, 1.0, 0, model, 1.0, 0.0, 20.0, 0.5)
+    >>> round(tau, 9), s, e1
+    (-167.0, 1.0, 1.0)
+    """
+    scale_f, sign, cancel_integral = LAWS[law]
+    e1 = heading_error(psi, psi_d, wrap)
+    e1_dot = r - r_d
+    s = a1 * e1 + e1_dot + a2 * z
+    inertia = yaw_inertia(model)
+    f = yaw_moment(v, r, model)
+    bracket = rdot_d - a1 * e1_dot + sign * beta * BOUNDARY_LAYERS[boundary](s / eps)
+    if cancel_integral:
+        bracket = bracket - a2 * e1
+    tau = inertia * bracket - (inertia * f if scale_f else f)
+    return tau, s, e1

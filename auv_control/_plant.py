@@ -1,0 +1,75 @@
+"""The steering plant as a python-control nonlinear IO system."""
+
+import control as ct
+
+from ._dynamics import STATES, steering_derivatives
+from ._parameters import SteeringParameters
+from ._validation import check_name
+
+__all__ = ["steering_plant"]
+
+
+def _plant_update(t, x, u, params):
+    return steering_derivatives(x, u[0], u[1], params)
+
+
+def _plant_output(t, x, u, params):
+    return x
+
+
+def steering_plant(params=None, name="auv"):
+    """Build the steering plant of eq. (18) as a python-control IO system.
+
+    Parameters
+    ----------
+    params : SteeringParameters, optional
+        The plant's coefficients; default :meth:`SteeringParameters.paper`.
+    name : str, optional
+        System name (default ``'auv'``); interconnected state names are
+        prefixed with it (``'auv_psi'``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``tau`` (control yaw moment [N·m]) and ``d`` (disturbance yaw
+        moment d1(t) [N·m]); states and outputs ``v`` [m/s], ``r`` [rad/s],
+        ``psi`` [rad]. Its python-control parameters are the coefficients
+        under their field names, so ``params={'N_r': -80.0}`` at simulation or
+        linearisation time changes this plant and nothing else.
+
+    Raises
+    ------
+    TypeError
+        If `params` is not a :class:`SteeringParameters` or `name` not a str.
+
+    See Also
+    --------
+    SteeringParameters, closed_loop, simulate
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from auv_control import steering_plant
+    >>> plant = steering_plant()
+    >>> plant.input_labels, plant.output_labels
+    (['tau', 'd'], ['v', 'r', 'psi'])
+    >>> lin = ct.linearize(plant, [0, 0, 0], [0, 0])
+    >>> round(float(lin.A[0, 0]), 4)  # sway pole Y_v / (m - Y_vdot)
+    -1.7237
+    """
+    if params is None:
+        params = SteeringParameters.paper()
+    if not isinstance(params, SteeringParameters):
+        raise TypeError(
+            f"params must be a SteeringParameters, got {type(params).__name__}; "
+            "use SteeringParameters.paper() or SteeringParameters(...)"
+        )
+    return ct.nlsys(
+        _plant_update,
+        _plant_output,
+        inputs=["tau", "d"],
+        outputs=list(STATES),
+        states=list(STATES),
+        params=params.as_dict(),
+        name=check_name("name", name),
+    )
