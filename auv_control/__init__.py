@@ -46,35 +46,25 @@ Simulation
    SimulationError
 """
 
-from . import (
-    _closed_loop,
-    _controllers,
-    _dynamics,
-    _laws,
-    _parameters,
-    _plant,
-    _simulation,
-)
-from ._closed_loop import *  # noqa: F403
-from ._controllers import *  # noqa: F403
-from ._dynamics import *  # noqa: F403
-from ._laws import *  # noqa: F403
-from ._parameters import *  # noqa: F403
-from ._plant import *  # noqa: F403
-from ._simulation import *  # noqa: F403
+import importlib
 
 __version__ = "0.1.0"
 
-__all__ = [
-    name
-    for module in (
-        _parameters,
-        _dynamics,
-        _laws,
-        _plant,
-        _controllers,
-        _closed_loop,
-        _simulation,
-    )
-    for name in module.__all__
-]
+# One line per module; the public namespace is the union of their ``__all__``.
+_MODULES = (
+    "_parameters",
+    "_dynamics",
+    "_laws",
+    "_plant",
+    "_controllers",
+    "_closed_loop",
+    "_simulation",
+)
+
+__all__ = []
+for _name in _MODULES:
+    _module = importlib.import_module(f".{_name}", __name__)
+    for _public in _module.__all__:
+        globals()[_public] = getattr(_module, _public)
+    __all__ += _module.__all__
+del _name, _module, _public

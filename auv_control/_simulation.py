@@ -76,7 +76,8 @@ def _time_vector(T):
     if not np.all(np.diff(times) > 0):
         i = int(np.argmax(np.diff(times) <= 0))
         raise ValueError(
-            f"T must be strictly increasing; T[{i}] = {times[i]!r} >= T[{i + 1}] = {times[i + 1]!r}"
+            f"T must be strictly increasing; T[{i}] = {times[i]!r} "
+            f">= T[{i + 1}] = {times[i + 1]!r}"
         )
     return times
 
@@ -157,7 +158,8 @@ def _check_params(system, params):
 def _state_at(system, resp, index):
     if resp.states.size == 0:
         return {}
-    return dict(zip(system.state_labels, np.atleast_2d(resp.states)[:, index].tolist()))
+    values = np.atleast_2d(resp.states)[:, index].tolist()
+    return dict(zip(system.state_labels, values, strict=True))
 
 
 def simulate(
