@@ -59,8 +59,12 @@ def suggest(value, choices):
     """Return a ``" (did you mean 'x'?)"`` hint, or an empty string."""
     if not isinstance(value, str):
         return ""
-    close = difflib.get_close_matches(value, list(choices), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+    choices = [str(choice) for choice in choices]
+    by_case = {choice.lower(): choice for choice in choices}
+    if value.lower() in by_case:
+        return f" (did you mean {by_case[value.lower()]!r}?)"
+    close = difflib.get_close_matches(value.lower(), list(by_case), n=1)
+    return f" (did you mean {by_case[close[0]]!r}?)" if close else ""
 
 
 def check_names(name, given, accepted):
