@@ -14,7 +14,8 @@ RNG = np.random.default_rng(7)
 N = 50
 # Random states, references and gains; s spans the inside and outside of the layer.
 V, R, PSI = RNG.normal(0, 1, N), RNG.normal(0, 1, N), RNG.normal(0, 2, N)
-PSI_D, R_D, RDOT_D, Z = RNG.normal(0, 1, N), RNG.normal(0, 0.5, N), RNG.normal(0, 0.5, N), RNG.normal(0, 1, N)
+PSI_D, Z = RNG.normal(0, 1, N), RNG.normal(0, 1, N)
+R_D, RDOT_D = RNG.normal(0, 0.5, N), RNG.normal(0, 0.5, N)
 A1, A2 = RNG.uniform(0.2, 3, N), RNG.uniform(0, 2, N)
 BETA, EPS = RNG.uniform(1, 40, N), RNG.uniform(0.05, 2, N)
 
