@@ -260,16 +260,21 @@ def simulate(
         options["max_step"] = float(np.min(np.diff(times)))
     options.update(solver_options)
 
-    resp = ct.input_output_response(
-        system, times, signals, state0, params=run_params,
-        solve_ivp_kwargs=options, ignore_errors=True,
-    )
+    def integrate(evaluation_times):
+        return ct.input_output_response(
+            system, times, signals, state0, params=run_params, solve_ivp_kwargs=options,
+            ignore_errors=True, evaluation_times=evaluation_times,
+        )
+
+    resp = integrate("T")
     if not resp.success:
-        last = resp.time.size - 1
+        # Locate the failure: the solver's own steps end where it broke.
+        steps = integrate(None)
+        last = steps.time.size - 1
         raise SimulationError(
             f"integration of {system.name!r} failed ({resp.message})",
-            resp.time[-1] if resp.time.size else times[0],
-            _state_at(system, resp, last) if last >= 0 else {},
+            steps.time[-1] if last >= 0 else times[0],
+            _state_at(system, steps, last) if last >= 0 else {},
             hint="a hard switching law or a perturbation that makes the plant "
             "unstable can cause this; check params and gains",
         )
