@@ -36,7 +36,9 @@ def test_feedforward_inputs_are_loop_inputs():
     assert loop.input_labels == ["psi_d", "d", "r_d", "rdot_d"]
 
 
-@pytest.mark.parametrize(("a1", "beta", "eps"), [(1.0, 20.0, 0.5), (0.3, 5.0, 1.0), (4.0, 50.0, 0.1)])
+@pytest.mark.parametrize(
+    ("a1", "beta", "eps"), [(1.0, 20.0, 0.5), (0.3, 5.0, 1.0), (4.0, 50.0, 0.1)]
+)
 def test_smc_linearised_poles_closed_form(a1, beta, eps):
     loop = _loop(smc_controller(a1=a1, beta=beta, eps=eps))
     lin = ct.linearize(loop, np.zeros(3), [0.0, 0.0])
@@ -114,8 +116,8 @@ def test_printed_law_fails_and_corrected_tracks():
         (steering_plant(name="smc"), smc_controller(), ValueError, "share the name 'smc'"),
         (ct.nlsys(None, lambda t, x, u, p: u, inputs=["tau"], outputs=["v", "r", "psi"],
                   name="p"), smc_controller(), ValueError, r"plant 'p' lacks the input\(s\) 'd'"),
-        (steering_plant(), ct.nlsys(None, lambda t, x, u, p: u[:1], inputs=["psi_d", "v", "r", "psi"],
-                                    outputs=["tau"], name="c"),
+        (steering_plant(), ct.nlsys(None, lambda t, x, u, p: u[:1],
+                                    inputs=["psi_d", "v", "r", "psi"], outputs=["tau"], name="c"),
          ValueError, r"controller 'c' lacks the output\(s\) 's'"),
     ],
 )
