@@ -44,6 +44,13 @@ Simulation
 
    simulate
    SimulationError
+
+Metrics
+-------
+.. autosummary::
+
+   metrics_from_arrays
+   response_metrics
 """
 
 import importlib
@@ -59,6 +66,7 @@ _MODULES = (
     "_controllers",
     "_closed_loop",
     "_simulation",
+    "_metrics",
 )
 
 __all__ = []
