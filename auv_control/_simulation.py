@@ -76,8 +76,8 @@ def _time_vector(T):
     if not np.all(np.diff(times) > 0):
         i = int(np.argmax(np.diff(times) <= 0))
         raise ValueError(
-            f"T must be strictly increasing; T[{i}] = {times[i]!r} "
-            f">= T[{i + 1}] = {times[i + 1]!r}"
+            f"T must be strictly increasing; T[{i}] = {float(times[i])!r} "
+            f">= T[{i + 1}] = {float(times[i + 1])!r}"
         )
     return times
 
@@ -202,7 +202,9 @@ def simulate(
         ``atol``, ``max_step``, ...). Defaults: ``method='RK45'``,
         ``rtol=1e-7``, ``atol=1e-9``, and, when an input varies in time,
         ``max_step`` equal to the smallest spacing of `T` so that no change of
-        the (linearly interpolated) input is stepped over.
+        the input is stepped over. Inputs are sampled at `T` and interpolated
+        linearly in between (python-control's convention): sample `T` finely
+        enough for the fastest input.
 
     Returns
     -------
