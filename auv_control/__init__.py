@@ -51,6 +51,13 @@ Metrics
 
    metrics_from_arrays
    response_metrics
+
+Batched simulation and Monte Carlo
+----------------------------------
+.. autosummary::
+
+   simulate_batch
+   BatchResult
 """
 
 import importlib
@@ -67,6 +74,7 @@ _MODULES = (
     "_closed_loop",
     "_simulation",
     "_metrics",
+    "_batch",
 )
 
 __all__ = []
