@@ -58,6 +58,25 @@ Batched simulation and Monte Carlo
 
    simulate_batch
    BatchResult
+
+Linear analysis
+---------------
+.. autosummary::
+
+   operating_point
+   OperatingPointError
+   linearize
+   loop_transfer
+   sensitivity
+   complementary_sensitivity
+   disturbance_response
+   margins
+   Margins
+   bode_margins_plot
+   nyquist_plot
+   sensitivity_plot
+   boundary_layer_study
+   boundary_layer_plot
 """
 
 import importlib
@@ -75,6 +94,7 @@ _MODULES = (
     "_simulation",
     "_metrics",
     "_batch",
+    "_analysis",
 )
 
 __all__ = []
