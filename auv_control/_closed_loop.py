@@ -72,7 +72,7 @@ def closed_loop(plant, controller, name="auv_loop"):
     >>> import control as ct
     >>> plant = steering_plant()
     >>> smc = smc_controller(name="smc")
-    >>> lag = ct.tf2io(ct.tf([1], [0.1, 1]), inputs="tau_c", outputs="tau", name="rudder")
+    >>> lag = ct.tf2ss(ct.tf([1], [0.1, 1]), inputs="tau_c", outputs="tau", name="rudder")
     >>> loop = ct.interconnect(
     ...     [plant, smc, lag], connections=[
     ...         ["rudder.tau_c", "smc.tau"], ["auv.tau", "rudder.tau"],
