@@ -155,7 +155,7 @@ def steering_derivatives(x, tau, d, p):
     --------
     >>> from auv_control import SteeringParameters, steering_derivatives
     >>> p = SteeringParameters.paper().as_dict()
-    >>> steering_derivatives([0.0, 0.0, 1.0], 8.35, 0.0, p).round(12)
+    >>> steering_derivatives([0.0, 0.0, 1.0], 8.35, 0.0, p).round(12) + 0.0  # no -0.
     array([0., 1., 0.])
     """
     v, r, _ = x
