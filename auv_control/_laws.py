@@ -121,7 +121,7 @@ def sliding_mode_law(
     >>> from auv_control import SteeringParameters, sliding_mode_law
     >>> model = SteeringParameters.paper().as_dict()
     >>> tau, s, e1 = sliding_mode_law(0, 0, 0, 0, 0, 1.0, 0, model, 1.0, 0.0, 20.0, 0.5)
-    >>> round(tau, 9), s, e1
+    >>> round(float(tau), 9), s, e1
     (-167.0, 1.0, 1.0)
     """
     scale_f, sign, cancel_integral = LAWS[law]
