@@ -1,0 +1,152 @@
+"""The ``auv-control montecarlo`` command: a robustness study over the box (private)."""
+
+import json
+import math
+import sys
+
+import numpy as np
+
+from ._metrics import METRIC_KEYS, METRIC_UNITS
+from ._montecarlo import (
+    SAMPLERS,
+    _print_progress,
+    monte_carlo,
+    plot_envelope,
+    plot_histograms,
+)
+from ._output import OutputDir
+
+__all__: list[str] = []
+
+DEFAULT_OUT = "auv_control_montecarlo"
+FORMATS = ("png", "pdf", "svg")
+
+
+def register(subparsers):
+    """Add the ``montecarlo`` command to the `subparsers` of ``auv-control``."""
+    parser = subparsers.add_parser(
+        "montecarlo",
+        help="Monte Carlo robustness study over a box of plant coefficients",
+        description="Draw N plants with every coefficient but u0 scaled by a factor in "
+        "[1 - box, 1 + box], simulate the heading loop of each (the controller keeps the "
+        "nominal model, psi(0) = 1 rad, 20 s), and write runs.csv (one row per run), "
+        "summary.json and summary.md (fraction converged, worst cases and their "
+        "parameters), and the heading envelope and metric histograms.",
+    )
+    parser.add_argument("-n", type=int, default=1000, help="number of runs (default 1000)")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seed of the samples, >= 0 (default 0: the same runs every time)")
+    parser.add_argument("--box", type=float, default=0.2,
+                        help="relative half-width of the box, 0 < box < 1 (default 0.2)")
+    parser.add_argument("--sampler", choices=SAMPLERS, default="uniform",
+                        help="uniform in the box, its corners, or a Latin hypercube "
+                        "(default uniform)")
+    parser.add_argument("--controller", choices=("smc", "ismc"), default="smc",
+                        help="controller (default smc)")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="processes to run the chunks on (default 1: this process)")
+    parser.add_argument("--chunk-size", type=int, default=500,
+                        help="runs per batched solve (default 500)")
+    parser.add_argument("--out", default=DEFAULT_OUT,
+                        help=f"output folder, created if missing (default ./{DEFAULT_OUT})")
+    parser.add_argument("--force", action="store_true",
+                        help="overwrite files in --out that auv-control did not write")
+    parser.add_argument("--format", choices=FORMATS, default="png",
+                        help="figure format (default png)")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def _plain(value):
+    """JSON-ready copy: numpy scalars to Python, NaN and inf to None."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def _markdown(result):
+    s, summary = result.settings, result.summary
+    lines = [
+        f"# Monte Carlo study: {s['controller'].upper()}, {s['n']} runs",
+        "",
+        f"- box: ±{100 * s['box']:g} % on {', '.join(s['coefficients'])} "
+        f"(sampler `{s['sampler']}`, seed {s['seed']}); the controller keeps the nominal model",
+        f"- scenario: {s['scenario']}, {s['duration']:g} s",
+        f"- converged (2 % settled, final and steady-state |e1| <= {s['threshold']:g} rad): "
+        f"{summary['converged']} of {summary['runs']} "
+        f"({100 * summary['fraction_converged']:.1f} %)",
+        "",
+        "| metric | unit | min | median | max |",
+        "|---|---|---|---|---|",
+    ]
+    for key in METRIC_KEYS:
+        values = result.metrics[key]
+        finite = values[np.isfinite(values)]
+        cells = (
+            [f"{f(finite):.4g}" for f in (np.min, np.median, np.max)]
+            if finite.size else ["-"] * 3
+        )
+        lines.append(f"| {key} | {METRIC_UNITS[key]} | " + " | ".join(cells) + " |")
+    for title, key, unit in (
+        ("Worst settling time", "worst_settling_time", "s"),
+        ("Worst steady-state error", "worst_steady_state_error", "rad"),
+    ):
+        worst = summary[key]
+        lines += [
+            "",
+            f"## {title}: {worst['value']:.6g} {unit} (run {worst['run']})",
+            "",
+            "| coefficient | factor | value |",
+            "|---|---|---|",
+        ]
+        for name, factor in worst["factors"].items():
+            lines.append(f"| {name} | {factor:.4f} | {worst['params'][name]:.6g} |")
+    return "\n".join(lines) + "\n"
+
+
+def run(args):
+    """Run the study of the parsed `args` and write its files; return 0."""
+    if args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    out = OutputDir(args.out, force=args.force)
+    figures = {"envelope": f"envelope.{args.format}", "histograms": f"histograms.{args.format}"}
+    names = ["runs.csv", "summary.json", "summary.md", *figures.values()]
+    out.check(names)  # refuse before the work, not after
+
+    chunks = math.ceil(args.n / args.chunk_size) if args.n > 0 and args.chunk_size > 0 else 1
+    result = monte_carlo(
+        args.n, box=args.box, sampler=args.sampler, seed=args.seed,
+        controller=args.controller, workers=args.workers if args.workers > 1 else None,
+        chunk_size=args.chunk_size, progress=_print_progress if chunks > 1 else None,
+    )
+    out.write_text("runs.csv", result.to_csv())
+    out.write_text(
+        "summary.json",
+        json.dumps(_plain({"settings": result.settings, "summary": result.summary}), indent=1),
+    )
+    out.write_text("summary.md", _markdown(result))
+    for name, plot in (("envelope", plot_envelope), ("histograms", plot_histograms)):
+        import matplotlib.pyplot as plt
+
+        fig = plot(result)
+        try:
+            out.save_figure(figures[name], fig, dpi=150)
+        finally:
+            plt.close(fig)
+
+    summary = result.summary
+    worst = summary["worst_settling_time"]
+    print(
+        f"{summary['converged']} of {summary['runs']} runs converged "
+        f"({100 * summary['fraction_converged']:.1f} %); worst settling time "
+        f"{worst['value']:.3f} s (run {worst['run']}); worst steady-state error "
+        f"{summary['worst_steady_state_error']['value']:.3g} rad"
+    )
+    print(f"wrote {', '.join(names)} to {out.path}", file=sys.stdout)
+    return 0

@@ -1,0 +1,693 @@
+r"""Monte Carlo robustness study over a box of plant coefficients.
+
+The plant's coefficients are drawn in the box
+:math:`[(1 - b)\,p_i, (1 + b)\,p_i]` around the nominal model (each
+coefficient scaled by its own factor), the controller keeps the nominal model,
+and the runs are simulated in chunks by :func:`simulate_batch`. Each run is
+reduced to its metrics (:func:`metrics_from_arrays`); only those, and a coarse
+heading envelope, are kept, so memory is bounded by the chunk size. Chunks can
+go to any ``concurrent.futures.Executor``.
+"""
+
+import concurrent.futures
+import dataclasses
+import io
+import numbers
+import sys
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from scipy.stats import qmc
+
+from ._batch import CONTROLLERS, _coefficients, simulate_batch
+from ._metrics import METRIC_KEYS, METRIC_UNITS, metrics_from_arrays
+from ._parameters import SteeringParameters
+from ._validation import check_choice, check_names, check_real
+
+__all__ = ["monte_carlo", "MonteCarloResult", "plot_envelope", "plot_histograms"]
+
+SAMPLERS = ("uniform", "corners", "lhs")
+
+#: The coefficients that are uncertain by default: every field but the speed.
+UNCERTAIN = tuple(f for f in SteeringParameters.fields() if f != "u0")
+
+#: Percentiles [%] of the heading envelope (with the min and max).
+PERCENTILES = (5.0, 25.0, 50.0, 75.0, 95.0)
+
+#: Default convergence threshold [rad] on the final and steady-state |e1|.
+THRESHOLD = 0.01
+
+#: The study's default set-up: the paper's nominal case (psi(0) = 1 rad,
+#: psi_d = 0, no disturbance, Table II gains), 20 s.
+DEFAULT_SETUP = {
+    "name": "nominal",
+    "duration": 20.0,
+    "x0": (0.0, 0.0, 1.0),
+    "psi_d": 0.0,
+    "d": 0.0,
+    "d_amplitude": 0.0,
+    "d_frequency": 0.0,
+    "gains": {"a1": 1.0, "beta": 20.0, "eps": 0.5},
+    "a2": 0.25,
+    "law": "corrected",
+    "controller": "smc",
+    "model": None,
+}
+
+#: Output spacing [s] of the simulations the metrics are computed from.
+METRIC_DT = 0.01
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class MonteCarloResult:
+    """Per-run parameters and metrics of a Monte Carlo study, and its summary.
+
+    Returned by :func:`monte_carlo`; all arrays have one entry (row) per run.
+
+    Parameters
+    ----------
+    coefficients : tuple of str
+        Names of the uncertain coefficients, the columns of `factors`.
+    factors : ndarray, shape (n, k)
+        Factor applied to each uncertain coefficient, in ``[1 - box, 1 + box]``.
+    params : dict of ndarray
+        Every plant coefficient by field name, shape ``(n,)``, in its SI unit.
+    metrics : dict of ndarray
+        The metrics of :func:`metrics_from_arrays` by name, shape ``(n,)``.
+    final_error : ndarray, shape (n,)
+        ``|e1|`` at the end of the horizon [rad].
+    converged : ndarray of bool, shape (n,)
+        Whether the run converged (see :func:`monte_carlo`).
+    summary : dict
+        Fraction converged and the worst cases; see :func:`monte_carlo`.
+    envelope : dict
+        ``'time'`` [s] of the coarse grid and, over the runs at each time,
+        ``'min'``, ``'max'``, ``'mean'``, ``'std'`` of the heading [rad], and
+        ``'percentiles'`` (dict: percentile [%] -> array [rad]) when the
+        headings were kept.
+    psi : ndarray, shape (n, n_grid) or None
+        Heading of every run on the coarse grid [rad], if kept.
+    settings : dict
+        The study's arguments (``n``, ``box``, ``sampler``, ``seed``,
+        ``controller``, ``scenario``, ``threshold``, ``chunk_size``).
+
+    Examples
+    --------
+    >>> from auv_control import monte_carlo
+    >>> mc = monte_carlo(8, seed=1, duration=10.0)
+    >>> mc.factors.shape, mc.summary["fraction_converged"]
+    ((8, 10), 1.0)
+    """
+
+    coefficients: tuple
+    factors: np.ndarray
+    params: dict
+    metrics: dict
+    final_error: np.ndarray
+    converged: np.ndarray
+    summary: dict
+    envelope: dict
+    psi: np.ndarray | None
+    settings: dict
+
+    @property
+    def n_runs(self):
+        """Number of runs."""
+        return self.factors.shape[0]
+
+    def to_csv(self):
+        """Return the runs as CSV text, one row per run.
+
+        Returns
+        -------
+        str
+            Columns ``run``, ``converged``, the factor of each uncertain
+            coefficient (``factor_<name>``), every coefficient's value, the
+            final error ``final_error_rad`` and the metrics (their units in
+            the header: ``settling_time_s``, ...).
+
+        Examples
+        --------
+        >>> from auv_control import monte_carlo
+        >>> text = monte_carlo(2, seed=0, duration=10.0).to_csv()
+        >>> text.splitlines()[0].split(",")[:3]
+        ['run', 'converged', 'factor_m']
+        """
+        columns = {"run": np.arange(self.n_runs), "converged": self.converged.astype(int)}
+        for j, name in enumerate(self.coefficients):
+            columns[f"factor_{name}"] = self.factors[:, j]
+        columns |= self.params
+        columns["final_error_rad"] = self.final_error
+        for key in METRIC_KEYS:
+            unit = METRIC_UNITS[key].replace("·", "").replace("²", "2")
+            columns[key if unit == "1" else f"{key}_{unit}"] = self.metrics[key]
+        buffer = io.StringIO()
+        buffer.write(",".join(columns) + "\n")
+        table = np.column_stack([np.asarray(c, dtype=float) for c in columns.values()])
+        for row in table:
+            buffer.write(",".join(_format(x) for x in row) + "\n")
+        return buffer.getvalue()
+
+
+def _format(x):
+    if np.isnan(x):
+        return "nan"
+    if float(x).is_integer() and abs(x) < 1e15:
+        return str(int(x))
+    return repr(float(x))
+
+
+def _check_seed(seed):
+    if seed is None:
+        return int(np.random.SeedSequence().entropy)
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
+        raise TypeError(f"seed must be a non-negative int or None, got {seed!r}")
+    if seed < 0:
+        raise ValueError(f"seed must be >= 0, got {seed!r}")
+    return int(seed)
+
+
+def _sample_factors(n, k, box, sampler, seed):
+    """Draw `n` factor vectors in ``[1 - box, 1 + box]^k`` (private helper)."""
+    rng = np.random.default_rng(seed)
+    if sampler == "uniform":
+        unit = rng.random((n, k))
+    elif sampler == "lhs":
+        unit = qmc.LatinHypercube(d=k, rng=rng).random(n)
+    else:
+        total = 2**k
+        picks = np.arange(total) if n == total else rng.choice(total, size=n, replace=False)
+        unit = ((picks[:, None] >> np.arange(k)) & 1).astype(float)
+    return 1.0 + box * (2.0 * unit - 1.0)
+
+
+def _setup(scenario, controller, duration):
+    """The simulate_batch arguments of the study's scenario, and its model."""
+    if scenario is None:
+        setup = dict(DEFAULT_SETUP)
+    elif isinstance(scenario, Mapping):
+        check_names("scenario", scenario, DEFAULT_SETUP)
+        setup = DEFAULT_SETUP | {"name": "custom"} | dict(scenario)
+    else:
+        setup = _scenario_setup(scenario)
+    if duration is not None:
+        setup["duration"] = check_real("duration", duration, positive=True)
+    if setup["duration"] < 5.0 + METRIC_DT:
+        raise ValueError(
+            f"duration must exceed the 5 s steady-state window, got {setup['duration']!r} s"
+        )
+    gains = dict(setup["gains"])
+    controller = setup["controller"] if controller is None else controller
+    check_choice("controller", controller, CONTROLLERS)
+    if controller == "ismc":
+        gains["a2"] = setup["a2"]
+    n_t = int(round(setup["duration"] / METRIC_DT)) + 1
+    return {
+        "name": setup["name"],
+        "model": setup["model"],
+        "kwargs": {
+            "T": np.linspace(0.0, setup["duration"], n_t),
+            "controller": controller,
+            "x0": setup["x0"],
+            "psi_d": setup["psi_d"],
+            "d": setup["d"],
+            "d_amplitude": setup["d_amplitude"],
+            "d_frequency": setup["d_frequency"],
+            "law": setup["law"],
+            **gains,
+        },
+    }
+
+
+def _scenario_setup(scenario):
+    """Translate a :class:`Scenario` (or its name) of the reproduction study."""
+    from ._scenarios import Scenario, get_scenario
+
+    if isinstance(scenario, str):
+        scenario = get_scenario(scenario)
+    if not isinstance(scenario, Scenario):
+        raise TypeError(
+            f"scenario must be a scenario name, a Scenario or a dict, "
+            f"got {type(scenario).__name__}"
+        )
+    return {
+        "name": scenario.name,
+        "duration": scenario.duration,
+        "x0": (0.0, 0.0, scenario.psi0),
+        "psi_d": scenario.psi_d,
+        "d": scenario.d_constant,
+        "d_amplitude": scenario.d_amplitude,
+        "d_frequency": scenario.d_frequency,
+        "gains": {"a1": scenario.a1, "beta": scenario.beta, "eps": scenario.eps},
+        "a2": scenario.a2,
+        "law": scenario.law,
+        "controller": scenario.controller,
+        "model": scenario.model,
+    }
+
+
+def _run_chunk(task):
+    """Simulate one chunk and reduce it to metrics and envelope data (picklable)."""
+    kwargs, coefficients, model, grid, keep = task
+    res = simulate_batch(params=coefficients, model=model, **kwargs)
+    eps = kwargs["eps"]
+    metrics = metrics_from_arrays(res.time, res.e1, res.s, res.tau, eps, tail=5.0)
+    final = np.abs(res.e1[:, -1])
+    psi = res.psi[:, grid]
+    return {
+        "metrics": metrics,
+        "final_error": final,
+        "min": psi.min(axis=0),
+        "max": psi.max(axis=0),
+        "mean": psi.mean(axis=0),
+        "m2": ((psi - psi.mean(axis=0)) ** 2).sum(axis=0),
+        "count": psi.shape[0],
+        "psi": psi if keep else None,
+    }
+
+
+def monte_carlo(
+    n, box=0.2, sampler="uniform", seed=None, controller=None, scenario=None, *,
+    coefficients=None, model=None, duration=None, threshold=THRESHOLD,
+    executor=None, workers=None, chunk_size=500, keep_psi=None, grid=201,
+    progress=None,
+):
+    r"""Monte Carlo study of the heading loop over a box of plant coefficients.
+
+    Draws `n` plants whose uncertain coefficients are each scaled by a
+    factor in ``[1 - box, 1 + box]``, simulates the closed loop of each with
+    the controller on the nominal `model` (:func:`simulate_batch`, in chunks),
+    and reduces every run to its metrics (:func:`metrics_from_arrays`).
+
+    Parameters
+    ----------
+    n : int or None
+        Number of runs, >= 1. With ``sampler='corners'``, at most ``2**k``
+        (k uncertain coefficients); ``None`` means all ``2**k`` corners.
+    box : float, optional
+        Relative half-width of the box, ``0 < box < 1`` (default 0.2: the
+        paper's "20 %").
+    sampler : {'uniform', 'corners', 'lhs'}, optional
+        ``'uniform'`` (default): independent uniform factors in the box;
+        ``'corners'``: factors exactly ``1 +- box``, all ``2**k`` corners or
+        `n` distinct ones drawn at random; ``'lhs'``: a Latin hypercube
+        (``scipy.stats.qmc.LatinHypercube``), one sample in each of the `n`
+        equal strata of every coefficient's range.
+    seed : int, optional
+        Seed of the ``numpy.random.Generator`` that draws the samples, >= 0.
+        Default: fresh entropy, recorded in ``settings['seed']`` so the study
+        can be repeated.
+    controller : {'smc', 'ismc'}, optional
+        Controller; default the scenario's (``'smc'`` for the default).
+    scenario : str, dict or Scenario, optional
+        What every run does: initial state, reference, disturbance, gains
+        and horizon. Default: the paper's nominal case, psi(0) = 1 rad,
+        psi_d = 0, no disturbance, ``a1 = 1``, ``beta = 20``, ``eps = 0.5``
+        (``a2 = 0.25`` for the ISMC), 20 s. A dict overrides some of these by
+        key: ``'name'``, ``'duration'`` [s], ``'x0'`` (v [m/s], r [rad/s],
+        psi [rad]), ``'psi_d'`` [rad], ``'d'``, ``'d_amplitude'`` [N·m],
+        ``'d_frequency'`` [rad/s], ``'gains'`` (dict of ``a1``, ``beta``,
+        ``eps``), ``'a2'`` [1/s²], ``'law'``, ``'controller'``, ``'model'``.
+        A :class:`Scenario` of the reproduction study, or its name (see
+        :func:`scenarios`), sets all of them; its own ``perturbation`` is
+        replaced by the box.
+    coefficients : sequence of str, optional
+        The uncertain coefficients (field names of
+        :class:`SteeringParameters`). Default: all but the speed ``u0``:
+        ``m, I_z, X_udot, Y_vdot, Y_rdot, N_rdot, Y_v, Y_r, N_v, N_r``.
+    model : SteeringParameters, optional
+        The nominal model, the box's centre and the controller's model;
+        default the scenario's (:meth:`SteeringParameters.paper` for the
+        default).
+    duration : float, optional
+        Simulated time [s], > 5 (the steady-state window); default the
+        scenario's (20 s for the default).
+    threshold : float, optional
+        Convergence threshold [rad], > 0 (default 0.01 rad = 0.57 deg).
+    executor : concurrent.futures.Executor, optional
+        Runs the chunks (``executor.submit``), e.g. a ``ThreadPoolExecutor``,
+        a ``ProcessPoolExecutor`` or a ``dask.distributed`` client's
+        ``get_executor()``. Default: in this process.
+    workers : int, optional
+        Convenience: run on a ``ProcessPoolExecutor`` of this many processes,
+        >= 1 (not together with `executor`).
+    chunk_size : int, optional
+        Runs per batched solve, >= 1 (default 500). Memory per chunk is about
+        ``chunk_size * duration / 0.01 * 100`` bytes (some 100 MB at 500 runs
+        of 20 s); the results depend on it within the solver's tolerance, and
+        not at all on the executor.
+    keep_psi : bool, optional
+        Keep every run's heading on the coarse grid (``n * grid`` floats),
+        which the envelope's percentiles need. Default: keep when
+        ``n <= 20000``.
+    grid : int, optional
+        Points of the coarse heading grid, >= 2 (default 201).
+    progress : callable, optional
+        Called as ``progress(done, total)`` (runs) after each chunk.
+
+    Returns
+    -------
+    MonteCarloResult
+        Per-run factors, coefficients, metrics, final error and convergence,
+        the heading envelope, and ``summary``, a dict with ``'runs'``,
+        ``'converged'`` (count), ``'fraction_converged'``, ``'threshold'``
+        [rad], and ``'worst_settling_time'`` and
+        ``'worst_steady_state_error'``, each a dict with the ``'run'`` index,
+        its ``'value'`` (s or rad), ``'factors'`` and ``'params'`` (by name).
+
+    Raises
+    ------
+    TypeError
+        If an argument has the wrong type (`n`, `seed`, `chunk_size`,
+        `workers` not int, `executor` not an Executor, `model` not a
+        SteeringParameters, `progress` not callable).
+    ValueError
+        If a value is out of range, a name (`sampler`, `controller`, a
+        coefficient, a scenario) is unknown, or both `executor` and
+        `workers` are given.
+    SimulationError
+        If a run diverges so far that its chunk's integration fails.
+
+    Notes
+    -----
+    A run has *converged* when its error settled (a finite 2 % settling
+    time), its final ``|e1|`` and its steady-state error (max ``|e1|`` over
+    the last 5 s) are at most `threshold`. The worst settling time counts
+    a run that never settled as infinitely slow.
+
+    The samples are all drawn up front from `seed` (``n * k`` floats), so the
+    chunks carry no random state: serial, thread, process and dask runs give
+    identical results.
+
+    Examples
+    --------
+    >>> from auv_control import monte_carlo
+    >>> mc = monte_carlo(20, box=0.2, sampler="lhs", seed=3, duration=10.0)
+    >>> mc.summary["fraction_converged"]
+    1.0
+    >>> sorted(mc.summary["worst_settling_time"])
+    ['factors', 'params', 'run', 'value']
+    """
+    check_choice("sampler", sampler, SAMPLERS)
+    if controller is not None:
+        check_choice("controller", controller, CONTROLLERS)
+    box = check_real("box", box, positive=True)
+    if not box < 1:
+        raise ValueError(f"box must be < 1 (a factor 1 - box must stay positive), got {box!r}")
+    if model is not None and not isinstance(model, SteeringParameters):
+        raise TypeError(f"model must be a SteeringParameters, got {type(model).__name__}")
+    if coefficients is None:
+        coefficients = UNCERTAIN
+    if isinstance(coefficients, str) or not isinstance(coefficients, Sequence):
+        raise TypeError(
+            f"coefficients must be a sequence of field names, got {coefficients!r}"
+        )
+    coefficients = tuple(coefficients)
+    if not coefficients:
+        raise ValueError("coefficients must name at least one coefficient")
+    check_names("coefficients", coefficients, SteeringParameters.fields())
+    if len(set(coefficients)) != len(coefficients):
+        raise ValueError(f"coefficients has a name twice: {coefficients!r}")
+    k = len(coefficients)
+    if n is None and sampler == "corners":
+        n = 2**k
+    n = _check_count("n", n)
+    if sampler == "corners" and n > 2**k:
+        raise ValueError(
+            f"n = {n} exceeds the {2**k} corners of a box in {k} coefficients; "
+            "use n <= 2**k or n=None for all corners"
+        )
+    seed = _check_seed(seed)
+    threshold = check_real("threshold", threshold, positive=True)
+    chunk_size = _check_count("chunk_size", chunk_size)
+    grid = _check_count("grid", grid)
+    if grid < 2:
+        raise ValueError(f"grid must be >= 2 points, got {grid}")
+    if keep_psi is None:
+        keep_psi = n <= 20_000
+    if not isinstance(keep_psi, bool):
+        raise TypeError(f"keep_psi must be True, False or None, got {keep_psi!r}")
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress must be a callable progress(done, total), got {progress!r}")
+    if executor is not None and workers is not None:
+        raise ValueError("give executor or workers, not both")
+    if executor is not None and not isinstance(executor, concurrent.futures.Executor):
+        # dask's ClientExecutor subclasses Executor as well.
+        raise TypeError(
+            f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}"
+        )
+    if workers is not None:
+        workers = _check_count("workers", workers)
+    setup = _setup(scenario, controller, duration)
+    kwargs = setup["kwargs"]
+    if model is None:
+        model = SteeringParameters.paper() if setup["model"] is None else setup["model"]
+
+    factors = _sample_factors(n, k, box, sampler, seed)
+    nominal = model.as_dict()
+    params = {f: np.full(n, nominal[f]) for f in SteeringParameters.fields()}
+    for j, name in enumerate(coefficients):
+        params[name] = nominal[name] * factors[:, j]
+    _coefficients("the sampled coefficients", params, model)  # each run valid
+
+    times = kwargs["T"]
+    index = np.unique(np.round(np.linspace(0, times.size - 1, grid)).astype(int))
+    tasks = [
+        (kwargs, {f: v[i:i + chunk_size] for f, v in params.items()}, model, index, keep_psi)
+        for i in range(0, n, chunk_size)
+    ]
+    if workers is not None:
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+            chunks = _collect(pool, tasks, n, progress)
+    else:
+        chunks = _collect(executor, tasks, n, progress)
+
+    metrics = {key: np.concatenate([c["metrics"][key] for c in chunks]) for key in METRIC_KEYS}
+    final = np.concatenate([c["final_error"] for c in chunks])
+    converged = (
+        np.isfinite(metrics["settling_time"])
+        & (final <= threshold)
+        & (metrics["steady_state_error_max"] <= threshold)
+    )
+    envelope = _envelope(chunks, times[index], keep_psi)
+    psi = np.concatenate([c["psi"] for c in chunks]) if keep_psi else None
+    if keep_psi:
+        envelope["percentiles"] = dict(
+            zip(PERCENTILES, np.percentile(psi, PERCENTILES, axis=0), strict=True)
+        )
+
+    def worst(values):
+        i = int(np.argmax(np.where(np.isnan(values), np.inf, values)))
+        return {
+            "run": i,
+            "value": float(values[i]),
+            "factors": {c: float(factors[i, j]) for j, c in enumerate(coefficients)},
+            "params": {f: float(v[i]) for f, v in params.items()},
+        }
+
+    summary = {
+        "runs": n,
+        "converged": int(converged.sum()),
+        "fraction_converged": float(converged.mean()),
+        "threshold": threshold,
+        "worst_settling_time": worst(metrics["settling_time"]),
+        "worst_steady_state_error": worst(metrics["steady_state_error_max"]),
+    }
+    settings = {
+        "n": n, "box": box, "sampler": sampler, "seed": seed, "controller": kwargs["controller"],
+        "scenario": setup["name"], "coefficients": list(coefficients),
+        "duration": float(times[-1]), "threshold": threshold, "chunk_size": chunk_size,
+    }
+    return MonteCarloResult(
+        coefficients=coefficients, factors=factors, params=params, metrics=metrics,
+        final_error=final, converged=converged, summary=summary, envelope=envelope,
+        psi=psi, settings=settings,
+    )
+
+
+def _check_count(name, value):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an int, got {value!r}")
+    if value < 1:
+        raise ValueError(f"{name} must be >= 1, got {value!r}")
+    return int(value)
+
+
+def _collect(executor, tasks, n, progress):
+    """Run the chunks, in order, on `executor` (or here); report progress."""
+    done, chunks = 0, []
+    if executor is None:
+        results = map(_run_chunk, tasks)
+    else:
+        futures = [executor.submit(_run_chunk, task) for task in tasks]
+        results = (future.result() for future in futures)
+    try:
+        for chunk in results:
+            chunks.append(chunk)
+            done += chunk["count"]
+            if progress is not None:
+                progress(done, n)
+    except BaseException:
+        if executor is not None:
+            for future in futures:
+                future.cancel()
+        raise
+    return chunks
+
+
+def _envelope(chunks, time, keep):
+    """Min, max, mean and std over runs, merged exactly chunk by chunk (Chan et al.)."""
+    count, mean, m2 = 0, np.zeros(time.size), np.zeros(time.size)
+    low, high = np.full(time.size, np.inf), np.full(time.size, -np.inf)
+    for c in chunks:
+        total = count + c["count"]
+        delta = c["mean"] - mean
+        mean = mean + delta * c["count"] / total
+        m2 = m2 + c["m2"] + delta**2 * count * c["count"] / total
+        count = total
+        low, high = np.minimum(low, c["min"]), np.maximum(high, c["max"])
+    return {"time": time, "min": low, "max": high, "mean": mean, "std": np.sqrt(m2 / count)}
+
+
+def plot_envelope(result, reference=0.0):
+    """Plot the heading envelope of a Monte Carlo study, in degrees over seconds.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        The study, from :func:`monte_carlo`.
+    reference : float, optional
+        Desired heading [rad] drawn as a dashed line (default 0).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axes: min-max band, 5-95 % and 25-75 % bands and the median
+        when the headings were kept (else the mean +- 2 std), the reference,
+        and the worst-settling run when kept.
+
+    Raises
+    ------
+    TypeError
+        If `result` is not a MonteCarloResult.
+
+    Examples
+    --------
+    >>> from auv_control import monte_carlo, plot_envelope
+    >>> fig = plot_envelope(monte_carlo(10, seed=0, duration=10.0))
+    >>> fig.axes[0].get_ylabel()
+    'heading ψ [deg]'
+    """
+    import matplotlib.pyplot as plt
+
+    _check_result(result)
+    reference = check_real("reference", reference)
+    env = result.envelope
+    t, deg = env["time"], np.degrees
+    fig, ax = plt.subplots(figsize=(7.5, 4.5), layout="constrained")
+    ax.fill_between(t, deg(env["min"]), deg(env["max"]), color="C0", alpha=0.15,
+                    label="min - max")
+    if "percentiles" in env:
+        p = env["percentiles"]
+        ax.fill_between(t, deg(p[5.0]), deg(p[95.0]), color="C0", alpha=0.3, label="5 - 95 %")
+        ax.fill_between(t, deg(p[25.0]), deg(p[75.0]), color="C0", alpha=0.5,
+                        label="25 - 75 %")
+        ax.plot(t, deg(p[50.0]), color="C0", lw=1.5, label="median")
+        worst = result.summary["worst_settling_time"]["run"]
+        ax.plot(t, deg(result.psi[worst]), color="C3", lw=1.0, ls="-.",
+                label=f"worst settling (run {worst})")
+    else:
+        ax.fill_between(t, deg(env["mean"] - 2 * env["std"]), deg(env["mean"] + 2 * env["std"]),
+                        color="C0", alpha=0.35, label="mean ± 2 std")
+        ax.plot(t, deg(env["mean"]), color="C0", lw=1.5, label="mean")
+    ax.axhline(np.degrees(reference), color="k", ls="--", lw=1.0, label="reference ψ_d")
+    s = result.settings
+    ax.set_title(
+        f"{s['controller'].upper()}, {result.n_runs} runs, ±{100 * s['box']:.0f} % box "
+        f"({s['sampler']}), scenario {s['scenario']}", fontsize=11,
+    )
+    ax.set_xlabel("time t [s]", fontsize=11)
+    ax.set_ylabel("heading ψ [deg]", fontsize=11)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=9)
+    return fig
+
+
+#: Histogram panels: metric key, axis label, scale to the plotted unit.
+_PANELS = (
+    ("settling_time", "2 % settling time [s]", 1.0),
+    ("overshoot", "overshoot [%]", 100.0),
+    ("steady_state_error_max", "steady-state error max |e1| [deg]", 180.0 / np.pi),
+    ("reaching_time", "reaching time [s]", 1.0),
+    ("peak_moment", "peak |τ| [N·m]", 1.0),
+    ("control_energy", "control energy ∫τ² dt [N²·m²·s]", 1.0),
+)
+
+
+def plot_histograms(result, bins=30):
+    """Plot histograms of the per-run metrics of a Monte Carlo study.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        The study, from :func:`monte_carlo`.
+    bins : int, optional
+        Bins per histogram, >= 1 (default 30).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Six panels: settling time [s], overshoot [%], steady-state error
+        [deg], reaching time [s], peak moment [N·m] and control energy; a
+        run with an undefined metric (never settled, say) is left out and
+        counted in the panel's title.
+
+    Raises
+    ------
+    TypeError
+        If `result` is not a MonteCarloResult or `bins` not an int.
+    ValueError
+        If `bins` < 1.
+
+    Examples
+    --------
+    >>> from auv_control import monte_carlo, plot_histograms
+    >>> fig = plot_histograms(monte_carlo(10, seed=0, duration=10.0))
+    >>> len(fig.axes)
+    6
+    """
+    import matplotlib.pyplot as plt
+
+    _check_result(result)
+    bins = _check_count("bins", bins)
+    fig, axes = plt.subplots(2, 3, figsize=(11, 6), layout="constrained")
+    for ax, (key, label, scale) in zip(axes.ravel(), _PANELS, strict=True):
+        values = result.metrics[key] * scale
+        finite = values[np.isfinite(values)]
+        ax.hist(finite, bins=bins, color="C0", alpha=0.8, label=f"{finite.size} runs")
+        missing = values.size - finite.size
+        ax.set_title(f"{key.replace('_', ' ')}" + (f" ({missing} undefined)" if missing else ""),
+                     fontsize=10)
+        ax.set_xlabel(label, fontsize=10)
+        ax.set_ylabel("runs", fontsize=10)
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
+        ax.legend(fontsize=8)
+        ax.grid(True, alpha=0.3)
+    s = result.settings
+    fig.suptitle(f"{s['controller'].upper()}: metrics of {result.n_runs} runs, "
+                 f"±{100 * s['box']:.0f} % box ({s['sampler']})", fontsize=12)
+    return fig
+
+
+def _check_result(result):
+    if not isinstance(result, MonteCarloResult):
+        raise TypeError(
+            f"result must be a MonteCarloResult (from monte_carlo), got {type(result).__name__}"
+        )
+
+
+def _print_progress(done, total, stream=None):
+    """Write a one-line progress report to `stream` (default stderr) (private)."""
+    stream = sys.stderr if stream is None else stream
+    stream.write(f"montecarlo: {done}/{total} runs ({100 * done / total:.0f} %)\n")
+    stream.flush()

@@ -1,0 +1,327 @@
+"""Monte Carlo study: samplers, reproducibility, convergence, executors, CLI, rejections."""
+
+import concurrent.futures
+import csv
+import io
+import json
+
+import numpy as np
+import pytest
+
+from auv_control import (
+    SteeringParameters,
+    _cli,
+    _cmd_montecarlo,
+    closed_loop,
+    response_metrics,
+    simulate,
+    smc_controller,
+    steering_plant,
+    yaw_inertia,
+)
+from auv_control._montecarlo import (
+    UNCERTAIN,
+    MonteCarloResult,
+    _sample_factors,
+    monte_carlo,
+    plot_envelope,
+    plot_histograms,
+)
+
+P = SteeringParameters.paper()
+SHORT = {"duration": 6.0}  # > the 5 s steady-state window; keeps tests quick
+
+
+@pytest.fixture(scope="module")
+def study():
+    """300 runs uniform in the +-20 % box, SMC, the paper's nominal case (20 s)."""
+    return monte_carlo(300, box=0.2, seed=7, chunk_size=100)
+
+
+# --- samplers ---------------------------------------------------------------
+
+def test_uniform_fills_the_box_and_stays_inside():
+    f = _sample_factors(4000, 10, 0.2, "uniform", seed=1)
+    assert f.shape == (4000, 10)
+    assert np.all((f >= 0.8) & (f <= 1.2))
+    # 4000 draws: each coefficient gets within 1 % of the box's width of both ends.
+    np.testing.assert_array_less(f.min(axis=0), 0.8 + 0.004)
+    np.testing.assert_array_less(1.2 - 0.004, f.max(axis=0))
+
+
+def test_corners_are_exactly_plus_minus_box_and_distinct():
+    every = _sample_factors(2**4, 4, 0.25, "corners", seed=0)
+    assert set(np.unique(every)) == {0.75, 1.25}
+    assert len({tuple(row) for row in every}) == 16
+    some = _sample_factors(100, 10, 0.2, "corners", seed=0)
+    assert set(np.unique(some)) == {1 - 0.2, 1 + 0.2}  # exactly, as floats
+    assert len({tuple(row) for row in some}) == 100
+
+
+def test_lhs_has_one_sample_per_stratum():
+    n, box = 50, 0.2
+    f = _sample_factors(n, 10, box, "lhs", seed=2)
+    strata = np.floor((f - (1 - box)) / (2 * box) * n).astype(int)
+    for column in strata.T:
+        np.testing.assert_array_equal(np.sort(column), np.arange(n))
+
+
+def test_monte_carlo_corners_default_is_every_corner():
+    mc = monte_carlo(None, sampler="corners", coefficients=("N_r", "I_z", "Y_v"),
+                     seed=0, scenario=SHORT)
+    assert mc.n_runs == 8 and mc.factors.shape == (8, 3)
+    np.testing.assert_allclose(mc.params["N_r"] / P.N_r, mc.factors[:, 0], rtol=1e-15)
+    np.testing.assert_array_equal(mc.params["m"], P.m)  # not uncertain here
+
+
+def test_same_seed_same_runs_other_seed_other_runs():
+    a = monte_carlo(12, seed=5, scenario=SHORT)
+    b = monte_carlo(12, seed=5, scenario=SHORT)
+    c = monte_carlo(12, seed=6, scenario=SHORT)
+    np.testing.assert_array_equal(a.factors, b.factors)
+    for key in a.metrics:
+        np.testing.assert_array_equal(a.metrics[key], b.metrics[key])
+    assert not np.allclose(a.factors, c.factors)
+    assert monte_carlo(2, scenario=SHORT).settings["seed"] >= 0  # fresh entropy, recorded
+
+
+# --- the study --------------------------------------------------------------
+
+def test_every_run_converges_in_the_20_percent_box(study):
+    assert study.n_runs == 300 and study.coefficients == UNCERTAIN
+    assert study.summary["fraction_converged"] == 1.0 and study.converged.all()
+    assert np.all(study.final_error <= study.summary["threshold"])
+    # The box is what was asked: each coefficient = nominal * factor in [0.8, 1.2].
+    for j, name in enumerate(study.coefficients):
+        np.testing.assert_allclose(study.params[name], getattr(P, name) * study.factors[:, j])
+    assert np.all((study.factors >= 0.8) & (study.factors <= 1.2))
+
+
+def test_worst_case_is_reported_with_its_parameters_and_reproduces(study):
+    worst = study.summary["worst_settling_time"]
+    i = worst["run"]
+    assert worst["value"] == np.max(study.metrics["settling_time"])
+    assert worst["factors"] == {c: study.factors[i, j] for j, c in enumerate(UNCERTAIN)}
+    # Re-run the reported worst plant through the python-control loop.
+    plant = SteeringParameters(**worst["params"])
+    loop = closed_loop(steering_plant(plant), smc_controller())
+    resp = simulate(loop, np.linspace(0.0, 20.0, 2001), x0=[0, 0, 1.0])
+    again = response_metrics(resp, eps=0.5)
+    assert again["settling_time"] == pytest.approx(worst["value"], abs=1e-4)
+    ss = study.summary["worst_steady_state_error"]
+    assert ss["value"] == np.max(study.metrics["steady_state_error_max"])
+
+
+def test_constant_disturbance_offset_is_the_closed_form_in_every_run():
+    # At rest the SMC's offset is eps d / (a1 beta J_model), whatever the plant.
+    mc = monte_carlo(40, seed=3, scenario={"d": 2.0, "gains": {"a1": 2.0, "beta": 20.0,
+                                                               "eps": 0.5}})
+    expected = 0.5 * 2.0 / (2.0 * 20.0 * yaw_inertia(P.as_dict()))
+    np.testing.assert_allclose(mc.final_error, expected, rtol=1e-4)
+    assert mc.summary["fraction_converged"] == 1.0
+
+
+def test_envelope_merged_over_chunks_equals_the_direct_statistics(study):
+    env, psi = study.envelope, study.psi
+    assert psi.shape == (300, 201)
+    np.testing.assert_allclose(env["time"], np.linspace(0, 20, 201))
+    np.testing.assert_array_equal(env["min"], psi.min(axis=0))
+    np.testing.assert_array_equal(env["max"], psi.max(axis=0))
+    np.testing.assert_allclose(env["mean"], psi.mean(axis=0), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(env["std"], psi.std(axis=0), rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(env["percentiles"][50.0], np.median(psi, axis=0))
+    np.testing.assert_allclose(psi[:, 0], 1.0)
+
+
+def test_without_kept_headings_the_envelope_has_no_percentiles():
+    mc = monte_carlo(6, seed=0, scenario=SHORT, keep_psi=False, chunk_size=4)
+    assert mc.psi is None and "percentiles" not in mc.envelope
+    assert plot_envelope(mc).axes[0].get_legend() is not None
+
+
+def test_csv_has_a_row_per_run_with_the_numbers(study):
+    rows = list(csv.DictReader(io.StringIO(study.to_csv())))
+    assert len(rows) == 300
+    np.testing.assert_allclose([float(r["settling_time_s"]) for r in rows],
+                               study.metrics["settling_time"])
+    np.testing.assert_allclose([float(r["factor_N_r"]) for r in rows], study.factors[:, -1])
+    assert rows[0]["converged"] == "1" and float(rows[0]["u0"]) == 10.0
+
+
+def test_plots_have_units_and_legends(study):
+    fig = plot_envelope(study)
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "time t [s]" and ax.get_ylabel() == "heading ψ [deg]"
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels[:4] == ["min - max", "5 - 95 %", "25 - 75 %", "median"] and len(labels) == 6
+    fig = plot_histograms(study, bins=20)
+    assert [a.get_xlabel() for a in fig.axes][0] == "2 % settling time [s]"
+
+
+def test_progress_is_reported_per_chunk():
+    calls = []
+    monte_carlo(7, seed=0, scenario=SHORT, chunk_size=3, progress=lambda *a: calls.append(a))
+    assert calls == [(3, 7), (6, 7), (7, 7)]
+
+
+# --- executors --------------------------------------------------------------
+
+def _assert_same(a, b):
+    np.testing.assert_array_equal(a.factors, b.factors)
+    for key in a.metrics:
+        np.testing.assert_array_equal(a.metrics[key], b.metrics[key])
+    np.testing.assert_array_equal(a.psi, b.psi)
+    assert repr(a.summary) == repr(b.summary)
+
+
+#: An ISMC that settles in about 3 s (double pole at -2), run for 10 s.
+FAST_ISMC = {"duration": 10.0, "gains": {"a1": 4.0, "beta": 20.0, "eps": 0.5}, "a2": 4.0,
+             "controller": "ismc"}
+
+
+@pytest.fixture(scope="module")
+def serial():
+    mc = monte_carlo(24, seed=11, scenario=FAST_ISMC, chunk_size=8)
+    assert mc.settings["controller"] == "ismc" and mc.summary["fraction_converged"] == 1.0
+    return mc
+
+
+@pytest.mark.parametrize("pool", [concurrent.futures.ThreadPoolExecutor,
+                                  concurrent.futures.ProcessPoolExecutor])
+def test_executor_gives_the_serial_results(serial, pool):
+    with pool(max_workers=2) as executor:
+        mc = monte_carlo(24, seed=11, scenario=FAST_ISMC, chunk_size=8,
+                         executor=executor)
+    _assert_same(mc, serial)
+
+
+def test_workers_give_the_serial_results(serial):
+    mc = monte_carlo(24, seed=11, scenario=FAST_ISMC, chunk_size=8, workers=2)
+    _assert_same(mc, serial)
+
+
+def test_dask_distributed_executor_gives_the_serial_results(serial):
+    distributed = pytest.importorskip("distributed")
+    with distributed.Client(n_workers=2, threads_per_worker=1, processes=False,
+                            dashboard_address=None) as client:
+        mc = monte_carlo(24, seed=11, scenario=FAST_ISMC, chunk_size=8,
+                         executor=client.get_executor())
+    _assert_same(mc, serial)
+
+
+# --- rejections -------------------------------------------------------------
+
+@pytest.mark.parametrize(
+    ("args", "kwargs", "error", "match"),
+    [
+        ((0,), {}, ValueError, "n must be >= 1"),
+        ((2.5,), {}, TypeError, "n must be an int"),
+        ((None,), {}, TypeError, "n must be an int"),
+        ((4,), {"box": 0.0}, ValueError, "box must be > 0"),
+        ((4,), {"box": 1.0}, ValueError, "box must be < 1"),
+        ((4,), {"box": "0.2"}, TypeError, "box must be a real number"),
+        ((4,), {"sampler": "sobol"}, ValueError, "sampler must be one of 'uniform'"),
+        ((4,), {"sampler": "corner"}, ValueError, "did you mean 'corners'"),
+        ((2000,), {"sampler": "corners"}, ValueError, "exceeds the 1024 corners"),
+        ((4,), {"controller": "pid"}, ValueError, "controller must be one of"),
+        ((4,), {"seed": -1}, ValueError, "seed must be >= 0"),
+        ((4,), {"seed": 1.5}, TypeError, "seed must be a non-negative int"),
+        ((4,), {"coefficients": "N_r"}, TypeError, "coefficients must be a sequence"),
+        ((4,), {"coefficients": ()}, ValueError, "at least one coefficient"),
+        ((4,), {"coefficients": ("N_rr",)}, ValueError, "did you mean 'N_r'"),
+        ((4,), {"coefficients": ("N_r", "N_r")}, ValueError, "has a name twice"),
+        ((4,), {"model": {}}, TypeError, "model must be a SteeringParameters"),
+        ((4,), {"duration": 5.0}, ValueError, "duration must exceed the 5 s"),
+        ((4,), {"duration": -1.0}, ValueError, "duration must be > 0"),
+        ((4,), {"threshold": 0.0}, ValueError, "threshold must be > 0"),
+        ((4,), {"chunk_size": 0}, ValueError, "chunk_size must be >= 1"),
+        ((4,), {"grid": 1}, ValueError, "grid must be >= 2"),
+        ((4,), {"keep_psi": 1}, TypeError, "keep_psi must be True, False or None"),
+        ((4,), {"progress": "yes"}, TypeError, "progress must be a callable"),
+        ((4,), {"workers": 0}, ValueError, "workers must be >= 1"),
+        ((4,), {"workers": 2, "executor": concurrent.futures.ThreadPoolExecutor()},
+         ValueError, "executor or workers, not both"),
+        ((4,), {"executor": object()}, TypeError, "executor must be a concurrent.futures"),
+        ((4,), {"scenario": {"psi0": 1.0}}, ValueError, "scenario has unknown name 'psi0'"),
+        ((4,), {"scenario": {"gains": {"a1": 1.0, "beta": 20.0, "eps": -1.0}}}, ValueError,
+         "eps must be > 0"),
+    ],
+)
+def test_rejections(args, kwargs, error, match):
+    with pytest.raises(error, match=match):
+        monte_carlo(*args, **kwargs)
+
+
+def test_plot_rejections(study):
+    with pytest.raises(TypeError, match="result must be a MonteCarloResult"):
+        plot_envelope({})
+    with pytest.raises(TypeError, match="result must be a MonteCarloResult"):
+        plot_histograms(None)
+    with pytest.raises(ValueError, match="bins must be >= 1"):
+        plot_histograms(study, bins=0)
+    with pytest.raises(TypeError, match="reference must be a real number"):
+        plot_envelope(study, reference="0")
+
+
+# --- command line -----------------------------------------------------------
+
+@pytest.fixture
+def cli(monkeypatch):
+    # Only this command, so that the test does not depend on the others.
+    monkeypatch.setattr(_cli, "_commands", lambda: (_cmd_montecarlo,))
+    return _cli.main
+
+
+def test_cli_end_to_end(cli, tmp_path, capsys):
+    out = tmp_path / "mc"
+    status = cli(["montecarlo", "-n", "30", "--seed", "4", "--chunk-size", "10",
+                  "--sampler", "lhs", "--out", str(out), "--format", "svg"])
+    assert status == 0
+    captured = capsys.readouterr()
+    assert "30 of 30 runs converged" in captured.out
+    assert captured.err.count("montecarlo: ") == 3 and "30/30 runs" in captured.err
+    names = {"runs.csv", "summary.json", "summary.md", "envelope.svg", "histograms.svg"}
+    assert names <= {p.name for p in out.iterdir()}
+    rows = list(csv.DictReader(io.StringIO((out / "runs.csv").read_text())))
+    assert len(rows) == 30
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["settings"]["sampler"] == "lhs" and summary["summary"]["converged"] == 30
+    worst = summary["summary"]["worst_settling_time"]
+    assert float(rows[worst["run"]]["settling_time_s"]) == pytest.approx(worst["value"])
+    assert "Worst settling time" in (out / "summary.md").read_text()
+    # A file that auv-control did not write is kept, unless --force.
+    (out / "runs.csv").write_text("mine")
+    capsys.readouterr()
+    assert cli(["montecarlo", "-n", "5", "--out", str(out)]) == 2
+    assert "runs.csv" in capsys.readouterr().err and (out / "runs.csv").read_text() == "mine"
+    assert cli(["montecarlo", "-n", "5", "--out", str(out), "--force"]) == 0
+
+
+@pytest.mark.parametrize(
+    ("argv", "text"),
+    [
+        (["-n", "0"], "n must be >= 1"),
+        (["--box", "1.5"], "box must be < 1"),
+        (["--seed", "-3"], "seed must be >= 0"),
+        (["--workers", "0"], "--workers must be >= 1"),
+        (["--chunk-size", "0"], "chunk_size must be >= 1"),
+    ],
+)
+def test_cli_bad_values_exit_2_in_one_line(cli, tmp_path, capsys, argv, text):
+    assert cli(["montecarlo", "--out", str(tmp_path), *argv]) == 2
+    err = capsys.readouterr().err
+    assert text in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "argv", [["--sampler", "sobol"], ["--controller", "pid"], ["-n", "x"], ["--format", "jpg"]]
+)
+def test_cli_bad_choices_exit_2(cli, capsys, argv):
+    with pytest.raises(SystemExit) as info:
+        cli(["montecarlo", *argv])
+    assert info.value.code == 2
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_result_type():
+    assert isinstance(monte_carlo(1, seed=0, scenario=SHORT), MonteCarloResult)
