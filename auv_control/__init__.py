@@ -58,6 +58,10 @@ Batched simulation and Monte Carlo
 
    simulate_batch
    BatchResult
+   monte_carlo
+   MonteCarloResult
+   plot_envelope
+   plot_histograms
 
 Linear analysis
 ---------------
@@ -94,6 +98,7 @@ _MODULES = (
     "_simulation",
     "_metrics",
     "_batch",
+    "_montecarlo",
     "_analysis",
 )
 
