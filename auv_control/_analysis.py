@@ -350,7 +350,7 @@ def loop_transfer(plant, controller, psi_d=0.0, at="tau", params=None, *, d=0.0)
     >>> L.input_labels, L.output_labels, L.nstates
     (['tau_in'], ['tau_out'], 3)
     >>> L_psi = loop_transfer(steering_plant(), smc_controller(), at="psi")
-    >>> complex(L_psi(1j)).real.round(6)  # 40 / (j (j + 41)): a1 k / (s (s + a1 + k))
+    >>> round(complex(L_psi(1j)).real, 6)  # a1 k / (s (s + a1 + k)) = 40 / (j (j + 41))
     -0.023781
     """
     check_choice("at", at, BREAK_POINTS)
@@ -487,7 +487,7 @@ def disturbance_response(system, psi_d=0.0, d=0.0, params=None):
     >>> from auv_control import closed_loop, disturbance_response, smc_controller, steering_plant
     >>> G = disturbance_response(closed_loop(steering_plant(), smc_controller()))
     >>> round(float(G(0).real), 7)  # 0.5 / (1 * 20 * 8.35)
-    0.0029940
+    0.002994
     """
     _check_system(system)
     for kind, label, labels in (("input", "d", system.input_labels),
@@ -767,6 +767,12 @@ def _omega(omega):
     return np.sort(values)
 
 
+def _new_figure(kwargs):
+    """Start a new figure unless axes are given: python-control draws on the current one."""
+    if kwargs.get("ax") is None:
+        plt.figure(figsize=(7.0, 5.5))
+
+
 def bode_margins_plot(L, omega=None, title=None, **kwargs):
     """Bode plot of a loop transfer function with its margins marked.
 
@@ -801,6 +807,7 @@ def bode_margins_plot(L, omega=None, title=None, **kwargs):
     """
     L = _check_siso("L", L)
     response = ct.frequency_response(L, _omega(omega))
+    _new_figure(kwargs)
     cp = ct.bode_plot(response, display_margins=True, title=title, **kwargs)
     cp.axes[0, 0].set_ylabel("Magnitude |L| [-]")
     cp.axes[1, 0].set_ylabel("Phase of L [deg]")
@@ -841,6 +848,7 @@ def nyquist_plot(L, omega=None, title=None, **kwargs):
     """
     L = _check_siso("L", L)
     response = ct.nyquist_response(L, _omega(omega))
+    _new_figure(kwargs)
     cp = ct.nyquist_plot(response, title=title, **kwargs)
     cp.axes[0, 0].set_xlabel("Re L(jw) [-]")
     cp.axes[0, 0].set_ylabel("Im L(jw) [-]")
@@ -888,6 +896,7 @@ def sensitivity_plot(S, T, omega=None, title=None, **kwargs):
     if title is None:
         title = "Sensitivity S and complementary sensitivity T"
     kwargs.setdefault("label", ["S", "T"])
+    _new_figure(kwargs)
     cp = ct.bode_plot(response, plot_phase=False, title=title, **kwargs)
     ax = cp.axes[0, 0]
     ax.set_ylabel("Magnitude [-]")
@@ -902,10 +911,10 @@ def sensitivity_plot(S, T, omega=None, title=None, **kwargs):
 
 
 def _positive_values(name, values):
+    if isinstance(values, numbers.Real) and not isinstance(values, bool):
+        values = [values]
     if isinstance(values, (str, bytes)) or not np.iterable(values):
-        values = [values] if isinstance(values, numbers.Real) else values
-        if not np.iterable(values) or isinstance(values, (str, bytes)):
-            raise TypeError(f"{name} must be a sequence of positive numbers, got {values!r}")
+        raise TypeError(f"{name} must be a sequence of positive numbers, got {values!r}")
     values = list(values)
     if not values:
         raise ValueError(f"{name} must hold at least one value, got an empty sequence")
