@@ -52,6 +52,17 @@ Metrics
    metrics_from_arrays
    response_metrics
 
+Scenarios
+---------
+.. autosummary::
+
+   Scenario
+   scenarios
+   get_scenario
+   run_scenario
+   worst_box_corner
+   predicted_error
+
 Batched simulation and Monte Carlo
 ----------------------------------
 .. autosummary::
@@ -97,6 +108,7 @@ _MODULES = (
     "_closed_loop",
     "_simulation",
     "_metrics",
+    "_scenarios",
     "_batch",
     "_montecarlo",
     "_analysis",
