@@ -61,6 +61,10 @@ __all__ = [
 #: measurement.
 BREAK_POINTS = ("tau", "psi")
 
+#: Phase crossovers with a larger gain margin (|L| below 1e-9) are rounding
+#: artefacts of the asymptotic -180 deg of a relative degree >= 2, not margins.
+GAIN_MARGIN_CUTOFF = 1e9
+
 #: Largest state-derivative residual [SI units per second] accepted at an
 #: operating point.
 RESIDUAL_TOLERANCE = 1e-8
@@ -103,9 +107,13 @@ def _check_system(system):
 
 def _psi_index(system):
     index = _short_names(system).get("psi")
+    if index is None:  # a nested interconnection: 'outer_auv_psi'
+        ends = [i for i, label in enumerate(system.state_labels)
+                if label == "psi" or label.endswith("_psi")]
+        index = ends[0] if len(ends) == 1 else None
     if index is None:
         raise ValueError(
-            f"system {system.name!r} has no state named 'psi' (it has "
+            f"system {system.name!r} has no (single) state named 'psi' (it has "
             f"{', '.join(system.state_labels) or 'none'})"
         )
     return index
@@ -665,7 +673,10 @@ def margins(L):
 
     Gain and phase margins and their frequencies are those of
     ``control.stability_margins`` (which picks, among several crossovers, the
-    gain margin nearest 1 on a log scale and the smallest phase margin).
+    gain margin nearest 1 on a log scale and the smallest phase margin),
+    except that phase crossovers where ``|L| < 1e-9`` are ignored: a loop of
+    relative degree two or more approaches -180° as ``w -> inf`` and the
+    root finder then reports crossings at rounding level.
     They measure distance to instability only if the loop *is* stable, so
     the closed-loop stability is decided separately, from the poles of
     ``feedback(L, 1)``, and checked by the Nyquist criterion: with ``P``
@@ -726,8 +737,23 @@ def margins(L):
     ol_poles = np.linalg.eigvals(A) if A.size else np.array([])
     P = int(np.count_nonzero(_unstable(ol_poles, strict=True)))
 
-    gm, pm, _, wpc, wgc, _ = ct.stability_margins(L)
-    _, pms, _, _, wgcs, _ = ct.stability_margins(L, returnall=True)
+    gms, pms, _, wpcs, wgcs, _ = ct.stability_margins(L, returnall=True)
+    # A relative degree >= 2 makes the phase approach -180 deg at high frequency,
+    # where the polynomial root finder reports crossings with |L| ~ 1e-15: drop them.
+    keep = np.asarray(gms) < GAIN_MARGIN_CUTOFF
+    gms, wpcs = np.asarray(gms)[keep], np.asarray(wpcs)[keep]
+    # python-control's choice: the gain margin nearest 1 on a log scale, the
+    # smallest phase margin.
+    if gms.size:
+        k = int(np.argmin(np.abs(np.log(gms))))
+        gm, wpc = gms[k], wpcs[k]
+    else:
+        gm, wpc = np.inf, np.nan
+    if len(pms):
+        k = int(np.argmin(np.abs(pms)))
+        pm, wgc = pms[k], wgcs[k]
+    else:
+        pm, wgc = np.inf, np.nan
     if not stable:
         delay = 0.0
     elif len(wgcs):
