@@ -63,6 +63,15 @@ Scenarios
    worst_box_corner
    predicted_error
 
+Figures
+-------
+.. autosummary::
+
+   FigureSpec
+   figure_specs
+   plot_responses
+   paper_figure
+
 Batched simulation and Monte Carlo
 ----------------------------------
 .. autosummary::
@@ -109,6 +118,7 @@ _MODULES = (
     "_simulation",
     "_metrics",
     "_scenarios",
+    "_plotting",
     "_batch",
     "_montecarlo",
     "_analysis",
