@@ -32,9 +32,9 @@ class _Parser(argparse.ArgumentParser):
 
 def _commands():
     # Imported here so that ``auv-control --help`` stays quick.
-    from . import _cmd_montecarlo, _cmd_reproduce
+    from . import _cmd_analyze, _cmd_montecarlo, _cmd_reproduce
 
-    return (_cmd_reproduce, _cmd_montecarlo)
+    return (_cmd_reproduce, _cmd_montecarlo, _cmd_analyze)
 
 
 def build_parser():
