@@ -657,15 +657,21 @@ def _linf_norm(A, B, C, D, rtol=1e-10):
     return peak, where
 
 
-def _nyquist_omega(L, poles):
+def _nyquist_omega(L, poles, cl_poles):
     """Frequencies [rad/s] for the Nyquist count: from 0 (so that python-control
-    indents around poles at the origin) to where ``L`` has rolled off."""
+    indents around poles at the origin) to where ``L`` has rolled off, denser
+    near lightly damped open- and closed-loop poles."""
     sizes = np.abs(np.concatenate([poles, L.zeros()]))
     sizes = sizes[sizes > 0]
     low = min(1.0, float(np.min(sizes, initial=1.0)))
     high = max(1.0, float(np.max(sizes, initial=1.0)),
                float(np.max(np.abs(L.C @ L.B), initial=0.0)) if L.nstates else 1.0)
-    return np.concatenate(([0.0], np.logspace(np.log10(low) - 4, np.log10(high) + 4, 4000)))
+    grid = [np.logspace(np.log10(low) - 4, np.log10(high) + 4, 1500)]
+    for pole in np.concatenate([poles, cl_poles]):
+        if pole.imag > 0:
+            grid.append(pole.imag + abs(pole.real) * np.linspace(-5.0, 5.0, 101))
+    omega = np.unique(np.concatenate(grid))
+    return np.concatenate(([0.0], omega[omega > 0]))
 
 
 def margins(L):
@@ -763,7 +769,7 @@ def margins(L):
     else:
         delay = np.inf
     peak, where = _linf_norm(*(np.asarray(M, dtype=float) for M in (S.A, S.B, S.C, S.D)))
-    count = int(ct.nyquist_response(L, _nyquist_omega(L, ol_poles)).count)
+    count = int(ct.nyquist_response(L, _nyquist_omega(L, ol_poles, cl_poles)).count)
     return Margins(
         gain_margin=float(gm), phase_margin=float(pm), gain_crossover=float(wgc),
         phase_crossover=float(wpc), delay_margin=float(delay),
