@@ -141,7 +141,8 @@ FIGURES = {
         FigureSpec(
             "errata", "errata", "The law (14) as printed against the corrected law",
             ("nominal-smc", "printed-law"), ("psi", "tau"),
-            "(Not a figure of the paper.) Eq. (14) as printed is the law of Fig. 2-4.",
+            "Not a figure of the paper: the paper gives eq. (14) (and (22) for the ISMC) "
+            "as the law behind its Fig. 2-7.",
         ),
     )
 }
@@ -328,7 +329,7 @@ def _draw_panel(ax, panel, responses, bounds, zoom_from):
               framealpha=0.9, borderaxespad=0.0)
 
 
-def paper_figure(key, responses=None):
+def paper_figure(key, responses=None, *, run_missing=True):
     """Draw one of the paper's figures (see :func:`figure_specs`).
 
     Parameters
@@ -339,6 +340,9 @@ def paper_figure(key, responses=None):
         ``scenario name -> control.TimeResponseData`` already simulated;
         the scenarios of the figure not in it are run with
         :func:`run_scenario`.
+    run_missing : bool, optional
+        If False, draw only the figure's scenarios found in `responses`
+        instead of running the others (default True).
 
     Returns
     -------
@@ -350,9 +354,11 @@ def paper_figure(key, responses=None):
     Raises
     ------
     ValueError
-        If `key` is not a figure's key (with a suggestion).
+        If `key` is not a figure's key (with a suggestion), or `run_missing`
+        is False and `responses` holds none of the figure's scenarios.
     TypeError
-        If `responses` is not a mapping of str to ``TimeResponseData``.
+        If `responses` is not a mapping of str to ``TimeResponseData``, or
+        `run_missing` is not a bool.
 
     Examples
     --------
@@ -372,8 +378,16 @@ def paper_figure(key, responses=None):
         raise TypeError(f"responses must be a mapping, got {type(given).__name__}")
     if given:
         _check_responses(given)
+    if not isinstance(run_missing, bool):
+        raise TypeError(f"run_missing must be True or False, got {run_missing!r}")
+    names = [n for n in spec.scenarios if run_missing or n in given]
+    if not names:
+        raise ValueError(
+            f"responses holds none of the scenarios of {key!r} "
+            f"({', '.join(spec.scenarios)}) and run_missing is False"
+        )
     runs, bounds = {}, {}
-    for name in spec.scenarios:
+    for name in names:
         label = LABELS.get(name, name)
         scenario = get_scenario(name)
         runs[label] = given[name] if name in given else run_scenario(scenario)

@@ -1,0 +1,77 @@
+"""``auv-control reproduce``: the paper's simulation study, figures, metrics and report."""
+
+import os
+
+from ._reproduce import DEFAULT_OUT, FORMATS, reproduce
+
+__all__: list[str] = []
+
+
+def register(subparsers):
+    """Add the ``reproduce`` command to the ``auv-control`` parser."""
+    parser = subparsers.add_parser(
+        "reproduce",
+        help="run the paper's simulation study (Fig. 2-7): figures, metrics.csv, report.md",
+        description="Run the scenarios of the paper's Sections IV-V (nominal, perturbed, "
+        "constant and sinusoidal disturbance, SMC and ISMC, and the law as printed) and "
+        "write one figure per paper figure, metrics.csv (one row per scenario) and "
+        "report.md (each figure beside the paper's claim and the measured numbers). "
+        "Prints the metrics as a table.",
+    )
+    parser.add_argument(
+        "--out", metavar="DIR", default=DEFAULT_OUT,
+        help=f"output folder, created if missing (default: ./{DEFAULT_OUT})",
+    )
+    parser.add_argument(
+        "--format", dest="fmt", choices=FORMATS, default="png",
+        help="figure format (default: png)",
+    )
+    parser.add_argument(
+        "--scenario", metavar="NAME", nargs="+", action="extend", dest="scenarios",
+        help="run only these scenarios (see --list); default: all",
+    )
+    parser.add_argument(
+        "--list", action="store_true", help="list the scenarios and exit without running",
+    )
+    parser.add_argument(
+        "--force", action="store_true",
+        help="overwrite files in --out that auv-control did not write",
+    )
+    jobs = min(4, os.cpu_count() or 1)
+    parser.add_argument(
+        "--jobs", metavar="N", type=int, default=jobs,
+        help=f"run the scenarios in N processes (default here: {jobs}, the number of "
+        "CPUs up to 4)",
+    )
+    parser.set_defaults(func=run)
+    return parser
+
+
+def _list():
+    from ._scenarios import scenarios
+
+    registry = scenarios()
+    width = max(map(len, registry))
+    print(f"{'scenario':<{width}}  controller  figure     description")
+    for name, scenario in registry.items():
+        print(
+            f"{name:<{width}}  {scenario.controller:<10}  {scenario.paper_figure:<9}  "
+            f"{scenario.description}"
+        )
+    return 0
+
+
+def run(args):
+    """Run ``reproduce`` with parsed arguments; return the exit status."""
+    if args.list:
+        return _list()
+    result = reproduce(
+        args.out, fmt=args.fmt, scenarios=args.scenarios, force=args.force, jobs=args.jobs
+    )
+    print(result.table())
+    print(
+        f"wrote {len(result.files)} files to {result.out} in {result.elapsed:.1f} s: "
+        + ", ".join(p.name for p in result.files)
+    )
+    print(f"read {result.report}")
+    return 0
