@@ -72,6 +72,13 @@ Figures
    plot_responses
    paper_figure
 
+Reproduction of the paper
+-------------------------
+.. autosummary::
+
+   reproduce
+   ReproduceResult
+
 Batched simulation and Monte Carlo
 ----------------------------------
 .. autosummary::
@@ -119,6 +126,7 @@ _MODULES = (
     "_metrics",
     "_scenarios",
     "_plotting",
+    "_reproduce",
     "_batch",
     "_montecarlo",
     "_analysis",
