@@ -66,7 +66,7 @@ def rudder(T_r):
     return ct.tf2ss([1.0], [T_r, 1.0], inputs="tau_c", outputs="tau", name="rudder")
 
 
-def delay(seconds, order=3):
+def delay(seconds, order=2):
     """Transport delay exp(-seconds s) by a Padé approximation."""
     num, den = ct.pade(seconds, order)
     return ct.tf2ss(num, den, inputs="tau_c", outputs="tau", name="delay")
@@ -114,7 +114,7 @@ cp.axes[1, 0].set_xlabel("frequency [rad/s]")
 # and the sliding variable leaves the boundary layer (``|S| > eps``), where
 # the law saturates and the linear analysis stops applying.
 
-T = np.linspace(0.0, 2.0, 201)
+T = np.linspace(0.0, 1.5, 151)
 fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6), layout="constrained")
 for fraction in (0.7, 1.3):
     loop = closed_loop(spliced(delay(fraction * m0.delay_margin)), smc)
@@ -128,9 +128,9 @@ axes[1].axhspan(-smc.params["eps"], smc.params["eps"], color="C2", alpha=0.15,
                 label=r"boundary layer $|S| < \varepsilon$")
 axes[1].set_ylabel("sliding variable S [rad/s]")
 axes[1].set_xlabel("time [s]")
-for ax in axes:
+for ax, where in zip(axes, ("lower right", "upper left"), strict=True):
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", fontsize="small")
+    ax.legend(loc=where, fontsize="small")
 axes[0].set_title("Nonlinear SMC loop with a Padé delay before the vehicle")
 
 # %%
