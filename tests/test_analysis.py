@@ -302,6 +302,21 @@ def test_margins_textbook_first_order_unstable():
     assert m.closed_loop_stable
 
 
+def test_peak_sensitivity_of_a_sharp_resonance():
+    # L = 0.5 w0^2 / (s^2 + 2 z w0 s + w0^2): S = (s^2 + 2 z w0 s + w0^2) / (... + 1.5 w0^2)
+    # has a peak of ~20 only ~0.3 rad/s wide, which a coarse grid would miss.
+    w0, z = 10.0, 0.01
+    m = margins(ct.ss(ct.tf([0.5 * w0**2], [1.0, 2 * z * w0, w0**2])))
+
+    def S(w):
+        s = 1j * w
+        return abs((s**2 + 2 * z * w0 * s + w0**2) / (s**2 + 2 * z * w0 * s + 1.5 * w0**2))
+
+    peak = optimize.minimize_scalar(lambda w: -S(w), bracket=(12.0, 12.25, 12.5), tol=1e-12)
+    np.testing.assert_allclose([m.peak_sensitivity, m.peak_frequency], [-peak.fun, peak.x],
+                               rtol=1e-8)
+
+
 def test_margins_ignore_rounding_level_phase_crossovers():
     # L = 4 / (s + 1)^2 never reaches -180 deg (python-control reports a crossing
     # with |L| ~ 1e-16); |L| = 1 at sqrt(3), phase -120 deg there.
