@@ -41,8 +41,12 @@ def register(subparsers):
     parser.add_argument("--sampler", choices=SAMPLERS, default="uniform",
                         help="uniform in the box, its corners, or a Latin hypercube "
                         "(default uniform)")
-    parser.add_argument("--controller", choices=("smc", "ismc"), default="smc",
-                        help="controller (default smc)")
+    parser.add_argument("--controller", choices=("smc", "ismc"), default=None,
+                        help="controller (default smc, or the scenario's)")
+    parser.add_argument("--scenario", default=None, metavar="NAME",
+                        help="a scenario of 'auv-control reproduce' (its initial state, "
+                        "disturbance, gains, horizon and controller); default the paper's "
+                        "nominal case, 20 s")
     parser.add_argument("--workers", type=int, default=1,
                         help="processes to run the chunks on (default 1: this process)")
     parser.add_argument("--chunk-size", type=int, default=500,
@@ -122,8 +126,9 @@ def run(args):
     chunks = math.ceil(args.n / args.chunk_size) if args.n > 0 and args.chunk_size > 0 else 1
     result = monte_carlo(
         args.n, box=args.box, sampler=args.sampler, seed=args.seed,
-        controller=args.controller, workers=args.workers if args.workers > 1 else None,
-        chunk_size=args.chunk_size, progress=_print_progress if chunks > 1 else None,
+        controller=args.controller, scenario=args.scenario,
+        workers=args.workers if args.workers > 1 else None, chunk_size=args.chunk_size,
+        progress=_print_progress if chunks > 1 else None,
     )
     out.write_text("runs.csv", result.to_csv())
     out.write_text(

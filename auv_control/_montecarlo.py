@@ -89,7 +89,9 @@ class MonteCarloResult:
         Heading of every run on the coarse grid [rad], if kept.
     settings : dict
         The study's arguments (``n``, ``box``, ``sampler``, ``seed``,
-        ``controller``, ``scenario``, ``threshold``, ``chunk_size``).
+        ``controller``, ``scenario`` (its name), ``coefficients``,
+        ``duration`` [s], ``threshold`` [rad], ``chunk_size``, ``psi_d``
+        [rad]).
 
     Examples
     --------
@@ -196,6 +198,7 @@ def _setup(scenario, controller, duration):
         raise ValueError(
             f"duration must exceed the 5 s steady-state window, got {setup['duration']!r} s"
         )
+    setup["psi_d"] = check_real("psi_d", setup["psi_d"])
     gains = dict(setup["gains"])
     controller = setup["controller"] if controller is None else controller
     check_choice("controller", controller, CONTROLLERS)
@@ -221,7 +224,12 @@ def _setup(scenario, controller, duration):
 
 def _scenario_setup(scenario):
     """Translate a :class:`Scenario` (or its name) of the reproduction study."""
-    from ._scenarios import Scenario, get_scenario
+    try:
+        from ._scenarios import Scenario, get_scenario
+    except ImportError:  # pragma: no cover - only while the scenarios are missing
+        raise ValueError(
+            f"scenario {scenario!r}: the named scenarios are not available; pass a dict"
+        ) from None
 
     if isinstance(scenario, str):
         scenario = get_scenario(scenario)
@@ -497,6 +505,7 @@ def monte_carlo(
         "n": n, "box": box, "sampler": sampler, "seed": seed, "controller": kwargs["controller"],
         "scenario": setup["name"], "coefficients": list(coefficients),
         "duration": float(times[-1]), "threshold": threshold, "chunk_size": chunk_size,
+        "psi_d": kwargs["psi_d"],
     }
     return MonteCarloResult(
         coefficients=coefficients, factors=factors, params=params, metrics=metrics,
@@ -549,7 +558,7 @@ def _envelope(chunks, time, keep):
     return {"time": time, "min": low, "max": high, "mean": mean, "std": np.sqrt(m2 / count)}
 
 
-def plot_envelope(result, reference=0.0):
+def plot_envelope(result, reference=None):
     """Plot the heading envelope of a Monte Carlo study, in degrees over seconds.
 
     Parameters
@@ -557,36 +566,48 @@ def plot_envelope(result, reference=0.0):
     result : MonteCarloResult
         The study, from :func:`monte_carlo`.
     reference : float, optional
-        Desired heading [rad] drawn as a dashed line (default 0).
+        Desired heading [rad], drawn dashed; default the study's ``psi_d``.
 
     Returns
     -------
     matplotlib.figure.Figure
-        One axes: min-max band, 5-95 % and 25-75 % bands and the median
-        when the headings were kept (else the mean +- 2 std), the reference,
-        and the worst-settling run when kept.
+        Two axes sharing the time axis. Top: the heading [deg], min-max
+        band, 5-95 % and 25-75 % bands, the median and the worst-settling
+        run when the headings were kept (else the mean +- 2 std), and the
+        reference. Bottom, log scale: the largest ``|psi - reference|`` over
+        the runs [deg] (from the min-max envelope) and, when kept, the
+        median.
 
     Raises
     ------
     TypeError
-        If `result` is not a MonteCarloResult.
+        If `result` is not a MonteCarloResult or `reference` not a number.
 
     Examples
     --------
     >>> from auv_control import monte_carlo, plot_envelope
     >>> fig = plot_envelope(monte_carlo(10, seed=0, duration=10.0))
-    >>> fig.axes[0].get_ylabel()
-    'heading ψ [deg]'
+    >>> fig.axes[0].get_ylabel(), fig.axes[1].get_yscale()
+    ('heading ψ [deg]', 'log')
     """
     import matplotlib.pyplot as plt
 
     _check_result(result)
+    if reference is None:
+        reference = result.settings["psi_d"]
     reference = check_real("reference", reference)
     env = result.envelope
     t, deg = env["time"], np.degrees
-    fig, ax = plt.subplots(figsize=(7.5, 4.5), layout="constrained")
+    fig, (ax, ax_err) = plt.subplots(
+        2, 1, figsize=(7.5, 6.5), sharex=True, layout="constrained",
+        gridspec_kw={"height_ratios": [3, 2]},
+    )
     ax.fill_between(t, deg(env["min"]), deg(env["max"]), color="C0", alpha=0.15,
                     label="min - max")
+    worst_error = np.maximum(np.abs(env["min"] - reference), np.abs(env["max"] - reference))
+    tiny = np.finfo(float).tiny
+    ax_err.semilogy(t, np.maximum(deg(worst_error), tiny), color="C3", lw=1.5,
+                    label="largest over the runs")
     if "percentiles" in env:
         p = env["percentiles"]
         ax.fill_between(t, deg(p[5.0]), deg(p[95.0]), color="C0", alpha=0.3, label="5 - 95 %")
@@ -596,32 +617,52 @@ def plot_envelope(result, reference=0.0):
         worst = result.summary["worst_settling_time"]["run"]
         ax.plot(t, deg(result.psi[worst]), color="C3", lw=1.0, ls="-.",
                 label=f"worst settling (run {worst})")
+        median_error = np.median(np.abs(result.psi - reference), axis=0)
+        ax_err.semilogy(t, np.maximum(deg(median_error), tiny), color="C0", lw=1.5,
+                        label="median")
     else:
         ax.fill_between(t, deg(env["mean"] - 2 * env["std"]), deg(env["mean"] + 2 * env["std"]),
                         color="C0", alpha=0.35, label="mean ± 2 std")
         ax.plot(t, deg(env["mean"]), color="C0", lw=1.5, label="mean")
     ax.axhline(np.degrees(reference), color="k", ls="--", lw=1.0, label="reference ψ_d")
+    threshold = np.degrees(result.settings["threshold"])
+    ax_err.axhline(threshold, color="k", ls=":", lw=1.0,
+                   label=f"convergence threshold {threshold:.2g} deg")
+    positive = worst_error[worst_error > 0]
+    if positive.size:
+        ax_err.set_ylim(bottom=max(deg(positive.min()) / 3, 1e-12))
     s = result.settings
     ax.set_title(
         f"{s['controller'].upper()}, {result.n_runs} runs, ±{100 * s['box']:.0f} % box "
         f"({s['sampler']}), scenario {s['scenario']}", fontsize=11,
     )
-    ax.set_xlabel("time t [s]", fontsize=11)
     ax.set_ylabel("heading ψ [deg]", fontsize=11)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=9)
+    ax_err.set_ylabel("|ψ - ψ_d| [deg]", fontsize=11)
+    ax_err.set_xlabel("time t [s]", fontsize=11)
+    for axes in (ax, ax_err):
+        axes.grid(True, alpha=0.3)
+        axes.legend(fontsize=9)
     return fig
 
 
-#: Histogram panels: metric key, axis label, scale to the plotted unit.
+#: Histogram panels: metric key, axis label and unit, scale to that unit.
 _PANELS = (
-    ("settling_time", "2 % settling time [s]", 1.0),
-    ("overshoot", "overshoot [%]", 100.0),
-    ("steady_state_error_max", "steady-state error max |e1| [deg]", 180.0 / np.pi),
-    ("reaching_time", "reaching time [s]", 1.0),
-    ("peak_moment", "peak |τ| [N·m]", 1.0),
-    ("control_energy", "control energy ∫τ² dt [N²·m²·s]", 1.0),
+    ("settling_time", "2 % settling time", "s", 1.0),
+    ("overshoot", "overshoot", "%", 100.0),
+    ("steady_state_error_max", "steady-state error max |e1|", "rad", 1.0),
+    ("reaching_time", "reaching time", "s", 1.0),
+    ("peak_moment", "peak |τ|", "N·m", 1.0),
+    ("control_energy", "control energy ∫τ² dt", "N²·m²·s", 1.0),
 )
+
+
+def _prefixed(values, unit):
+    """Scale `values` by an SI prefix so that the largest is in [1, 1000)."""
+    largest = np.max(np.abs(values)) if values.size else 0.0
+    for factor, prefix in ((1.0, ""), (1e3, "m"), (1e6, "µ"), (1e9, "n")):
+        if largest * factor >= 1.0 or prefix == "n" or unit == "%":
+            return values * factor, f"{prefix}{unit}"
+    return values, unit  # pragma: no cover
 
 
 def plot_histograms(result, bins=30):
@@ -638,9 +679,10 @@ def plot_histograms(result, bins=30):
     -------
     matplotlib.figure.Figure
         Six panels: settling time [s], overshoot [%], steady-state error
-        [deg], reaching time [s], peak moment [N·m] and control energy; a
-        run with an undefined metric (never settled, say) is left out and
-        counted in the panel's title.
+        [rad, with an SI prefix], reaching time [s], peak moment [N·m] and
+        control energy [N²·m²·s]. A run with an undefined metric (never
+        settled, say) is left out and counted in the panel's title; a metric
+        equal in every run is drawn as one bar and says so.
 
     Raises
     ------
@@ -660,22 +702,31 @@ def plot_histograms(result, bins=30):
 
     _check_result(result)
     bins = _check_count("bins", bins)
-    fig, axes = plt.subplots(2, 3, figsize=(11, 6), layout="constrained")
-    for ax, (key, label, scale) in zip(axes.ravel(), _PANELS, strict=True):
+    fig, axes = plt.subplots(2, 3, figsize=(11, 6.5), layout="constrained")
+    for ax, (key, label, unit, scale) in zip(axes.ravel(), _PANELS, strict=True):
         values = result.metrics[key] * scale
-        finite = values[np.isfinite(values)]
-        ax.hist(finite, bins=bins, color="C0", alpha=0.8, label=f"{finite.size} runs")
+        finite, unit = _prefixed(values[np.isfinite(values)], unit)
+        title = label
+        if finite.size and np.ptp(finite) == 0:
+            span = max(abs(finite[0]) * 0.5, 1.0)
+            ax.bar(finite[0], finite.size, width=0.1 * span, color="C0", alpha=0.8,
+                   label=f"{finite.size} runs")
+            ax.set_xlim(finite[0] - span, finite[0] + span)
+            title += f" (all = {finite[0]:.4g})"
+        else:
+            ax.hist(finite, bins=bins, color="C0", alpha=0.8, label=f"{finite.size} runs")
         missing = values.size - finite.size
-        ax.set_title(f"{key.replace('_', ' ')}" + (f" ({missing} undefined)" if missing else ""),
-                     fontsize=10)
-        ax.set_xlabel(label, fontsize=10)
+        if missing:
+            title += f" ({missing} undefined)"
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel(f"{label} [{unit}]", fontsize=10)
         ax.set_ylabel("runs", fontsize=10)
-        ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
         ax.legend(fontsize=8)
         ax.grid(True, alpha=0.3)
     s = result.settings
     fig.suptitle(f"{s['controller'].upper()}: metrics of {result.n_runs} runs, "
-                 f"±{100 * s['box']:.0f} % box ({s['sampler']})", fontsize=12)
+                 f"±{100 * s['box']:.0f} % box ({s['sampler']}), scenario {s['scenario']}",
+                 fontsize=12)
     return fig
 
 

@@ -150,12 +150,17 @@ def test_csv_has_a_row_per_run_with_the_numbers(study):
 
 def test_plots_have_units_and_legends(study):
     fig = plot_envelope(study)
-    ax = fig.axes[0]
-    assert ax.get_xlabel() == "time t [s]" and ax.get_ylabel() == "heading ψ [deg]"
+    ax, ax_err = fig.axes
+    assert ax_err.get_xlabel() == "time t [s]" and ax.get_ylabel() == "heading ψ [deg]"
+    assert ax_err.get_ylabel() == "|ψ - ψ_d| [deg]" and ax_err.get_yscale() == "log"
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert labels[:4] == ["min - max", "5 - 95 %", "25 - 75 %", "median"] and len(labels) == 6
     fig = plot_histograms(study, bins=20)
     assert [a.get_xlabel() for a in fig.axes][0] == "2 % settling time [s]"
+    # An SI prefix keeps the steady-state error's tick labels readable.
+    worst = study.summary["worst_steady_state_error"]["value"]
+    prefix = {0: "", 1: "m", 2: "µ", 3: "n"}[min(3, int(np.ceil(-np.log10(worst) / 3)))]
+    assert fig.axes[2].get_xlabel() == f"steady-state error max |e1| [{prefix}rad]"
 
 
 def test_progress_is_reported_per_chunk():
@@ -325,3 +330,21 @@ def test_cli_bad_choices_exit_2(cli, capsys, argv):
 
 def test_result_type():
     assert isinstance(monte_carlo(1, seed=0, scenario=SHORT), MonteCarloResult)
+
+
+def test_named_scenario_sets_the_disturbance_and_controller(cli, tmp_path, capsys):
+    scenarios = pytest.importorskip("auv_control._scenarios")
+    scenario = scenarios.get_scenario("constant-smc")
+    assert cli(["montecarlo", "-n", "10", "--scenario", "constant-smc",
+                "--out", str(tmp_path)]) == 0
+    rows = list(csv.DictReader(io.StringIO((tmp_path / "runs.csv").read_text())))
+    # Offset at rest eps d / (a1 beta J_model), the same for every plant in the box.
+    expected = scenario.eps * scenario.d_constant / (
+        scenario.a1 * scenario.beta * yaw_inertia(scenario.model.as_dict()))
+    np.testing.assert_allclose([float(r["final_error_rad"]) for r in rows], expected, rtol=1e-4)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["settings"]["scenario"] == "constant-smc"
+    assert summary["settings"]["duration"] == scenario.duration
+    assert cli(["montecarlo", "-n", "2", "--scenario", "constant-smk",
+                "--out", str(tmp_path)]) == 2
+    assert "did you mean 'constant-smc'" in capsys.readouterr().err

@@ -1,0 +1,140 @@
+"""Benchmark: cost per run of three ways to simulate many perturbed heading loops.
+
+(a) ``simulate()`` (python-control ``input_output_response``) on the interconnected
+    ``closed_loop``, one run at a time, the plant's coefficients passed as params;
+(b) a hand-written ``scipy.integrate.solve_ivp`` of the same ODE, one run at a time,
+    its right-hand side calling the same ``_dynamics`` and ``_laws`` functions;
+(c) ``simulate_batch``: all N runs in one vectorised solve.
+
+All three use RK45 with rtol = 1e-7, atol = 1e-9 (per run for (c)), the paper's
+nominal case (SMC, psi(0) = 1 rad, 20 s, outputs every 0.05 s) and plants drawn
+uniformly in the +-20 % box. Accuracy is the max |psi - psi_ref| over runs and
+times, against simulate_batch with rtol = 1e-12, atol = 1e-14 (DOP853). (a) and
+(b) are timed on a subset of runs and scaled per run.
+
+Run:  python benchmarks/bench_batch.py [--subset 20] [--sizes 1 100 1000]
+"""
+
+import argparse
+import os
+import platform
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from auv_control import (
+    SteeringParameters,
+    closed_loop,
+    simulate,
+    simulate_batch,
+    sliding_mode_law,
+    smc_controller,
+    steering_derivatives,
+    steering_plant,
+)
+from auv_control._montecarlo import UNCERTAIN, _sample_factors
+
+MODEL = SteeringParameters.paper()
+GAINS = {"a1": 1.0, "beta": 20.0, "eps": 0.5}
+TIMES = np.linspace(0.0, 20.0, 401)
+X0 = [0.0, 0.0, 1.0]
+TOL = {"rtol": 1e-7, "atol": 1e-9}
+
+
+def draw(n, seed=2026):
+    factors = _sample_factors(n, len(UNCERTAIN), 0.2, "uniform", seed)
+    plants = [MODEL.perturbed(**dict(zip(UNCERTAIN, row, strict=True))) for row in factors]
+    return plants
+
+
+def run_a(plants):
+    loop = closed_loop(steering_plant(MODEL), smc_controller(MODEL, **GAINS))
+    return np.array([
+        simulate(loop, TIMES, x0=X0, params=p.as_dict(), **TOL).outputs["psi"] for p in plants
+    ])
+
+
+def run_b(plants):
+    nominal = MODEL.as_dict()
+    out = []
+    for p in plants:
+        plant = p.as_dict()
+
+        def rhs(t, x, plant=plant):
+            tau, _, _ = sliding_mode_law(0.0, 0.0, 0.0, x[0], x[1], x[2], 0.0, nominal,
+                                         GAINS["a1"], 0.0, GAINS["beta"], GAINS["eps"])
+            return steering_derivatives(x, tau, 0.0, plant)
+
+        sol = solve_ivp(rhs, (TIMES[0], TIMES[-1]), X0, t_eval=TIMES, method="RK45", **TOL)
+        out.append(sol.y[2])
+    return np.array(out)
+
+
+def run_c(plants, **options):
+    return simulate_batch(TIMES, plants, x0=X0, **GAINS, **(TOL | options)).psi
+
+
+def reference(plants):
+    return simulate_batch(TIMES, plants, x0=X0, **GAINS, method="DOP853",
+                          rtol=1e-12, atol=1e-14).psi
+
+
+def timed(function, *args, repeat=1, **kwargs):
+    best, value = np.inf, None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        value = function(*args, **kwargs)
+        best = min(best, time.perf_counter() - start)
+    return best, value
+
+
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as stream:
+            for line in stream:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--subset", type=int, default=20, help="runs timed for (a) and (b)")
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 100, 1000])
+    args = parser.parse_args()
+
+    print(f"machine: {cpu_model()}, {os.cpu_count()} CPUs (nproc), "
+          f"Python {platform.python_version()}")
+    plants = draw(max(args.sizes))
+    subset = plants[: args.subset]
+    ref_subset = reference(subset)
+    t_a, psi_a = timed(run_a, subset)
+    t_b, psi_b = timed(run_b, subset)
+    a, b = t_a / len(subset), t_b / len(subset)
+    err_a = np.abs(psi_a - ref_subset).max()
+    err_b = np.abs(psi_b - ref_subset).max()
+    print(f"(a) simulate() loop : {1e3 * a:9.3f} ms/run, max error {err_a:.1e} rad "
+          f"({len(subset)} runs)")
+    print(f"(b) solve_ivp loop  : {1e3 * b:9.3f} ms/run, max error {err_b:.1e} rad "
+          f"({len(subset)} runs)")
+    print()
+    header = (f"{'N':>6} {'tolerance':>9} {'(c) ms/run':>11} {'a/c':>8} {'b/c':>7} "
+              f"{'err c [rad]':>12}")
+    print(header)
+    print("-" * len(header))
+    for n in args.sizes:
+        runs = plants[:n]
+        ref = reference(runs)
+        for tolerance in ("per-run", "pooled"):
+            t_c, psi_c = timed(run_c, runs, tolerance=tolerance, repeat=3)
+            c = t_c / n
+            err_c = np.abs(psi_c - ref).max()
+            print(f"{n:>6} {tolerance:>9} {1e3 * c:11.3f} {a / c:8.0f} {b / c:7.1f} "
+                  f"{err_c:12.1e}")
+
+
+if __name__ == "__main__":
+    main()
