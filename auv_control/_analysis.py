@@ -374,7 +374,7 @@ def loop_transfer(plant, controller, psi_d=0.0, at="tau", params=None, *, d=0.0)
     channel = lin[f"{at}_out", f"{at}_in"]
     return ct.ss(
         channel.A, channel.B, -channel.C, -channel.D,
-        inputs=[f"{at}_in"], outputs=[f"{at}_out"], states=channel.state_labels,
+        inputs=[f"{at}_in"], outputs=[f"{at}_out"], states=lin.state_labels,
         name=f"L_{at}",
     )
 
@@ -507,7 +507,7 @@ def disturbance_response(system, psi_d=0.0, d=0.0, params=None):
     lin = linearize(system, psi_d, d, params=params)
     channel = lin["psi", "d"]
     return ct.ss(channel.A, channel.B, channel.C, channel.D, inputs=["d"], outputs=["psi"],
-                 states=channel.state_labels, name=f"{system.name}_psi_d")
+                 states=lin.state_labels, name=f"{system.name}_psi_d")
 
 
 # --------------------------------------------------------------------------

@@ -175,6 +175,7 @@ def test_disturbance_response_smc_and_ismc():
     G = disturbance_response(closed_loop(steering_plant(), smc_controller(a1=2.0)))
     np.testing.assert_allclose(complex(G(0)).real, 0.5 / (2.0 * 20.0 * M_R), rtol=1e-6)
     assert (G.input_labels, G.output_labels) == (["d"], ["psi"])
+    assert G.state_labels == ["auv_v", "auv_r", "auv_psi"]
     Gi = disturbance_response(closed_loop(steering_plant(), ismc_controller()))
     np.testing.assert_allclose(abs(complex(Gi(0))), 0.0, atol=1e-10)  # integral action
 
@@ -205,6 +206,7 @@ def test_loop_transfer_closes_to_the_linearised_loop():
     poles = linearize(closed_loop(plant, controller)).poles()
     for at in ("tau", "psi"):
         L = loop_transfer(plant, controller, at=at)
+        assert L.state_labels == ["auv_v", "auv_r", "auv_psi", "ismc_z"]
         assert_same_roots(sensitivity(L).poles(), poles, atol=1e-6)
 
 
