@@ -188,12 +188,7 @@ def _batch_size(named):
 def _initial_states(x0, n_runs, nx):
     if x0 is None:
         return np.zeros((nx, n_runs))
-    try:
-        array = np.asarray(x0, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(
-            f"x0 must be an array of initial states, shape (nx,) or (N, nx); got {x0!r}"
-        ) from None
+    array = x0
     if array.ndim == 1:
         array = np.broadcast_to(array, (n_runs, array.size))
     if array.ndim != 2 or array.shape[0] != n_runs or not 1 <= array.shape[1] <= nx:
@@ -414,8 +409,15 @@ def simulate_batch(
     for label, value in (("d", d), ("d_amplitude", d_amplitude), ("d_frequency", d_frequency)):
         if not callable(value):
             per_run[label] = _per_run(label, value)
-    if x0 is not None and np.ndim(x0) == 2:
-        per_run["x0"] = np.asarray(x0)
+    if x0 is not None:
+        try:
+            x0 = np.asarray(x0, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(
+                f"x0 must be an array of initial states, shape (k,) or (N, k); got {x0!r}"
+            ) from None
+        if x0.ndim == 2:
+            per_run["x0"] = x0
     n_runs = _batch_size(per_run)
 
     nx = 4 if ismc else 3

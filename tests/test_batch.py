@@ -184,6 +184,8 @@ def test_printed_sign_fixed_law_raises_simulation_error():
         ({"x0": [[0, 0, 1.0]] * 2, "psi_d": [0, 1, 2]}, ValueError, "disagree"),
         ({"x0": [0, np.nan]}, ValueError, "x0 must be finite"),
         ({"x0": "psi"}, TypeError, "x0 must be an array"),
+        ({"x0": [[0, 0, 1.0], [0, 1.0]]}, TypeError, "x0 must be an array"),
+        ({"x0": [[[0.0]]]}, ValueError, "x0 must have shape"),
     ],
 )
 def test_rejections(kwargs, error, match):
