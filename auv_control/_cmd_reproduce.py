@@ -37,11 +37,10 @@ def register(subparsers):
         "--force", action="store_true",
         help="overwrite files in --out that auv-control did not write",
     )
-    jobs = min(4, os.cpu_count() or 1)
     parser.add_argument(
-        "--jobs", metavar="N", type=int, default=jobs,
-        help=f"run the scenarios in N processes (default here: {jobs}, the number of "
-        "CPUs up to 4)",
+        "--jobs", metavar="N", type=int, default=1,
+        help="run the scenarios in N processes (default: 1, in this process; more "
+        f"helps on an idle multi-core machine, this one has {os.cpu_count()} CPUs)",
     )
     parser.set_defaults(func=run)
     return parser
