@@ -13,6 +13,7 @@ import concurrent.futures
 import dataclasses
 import io
 import numbers
+import signal
 import sys
 from collections.abc import Mapping, Sequence
 
@@ -465,7 +466,9 @@ def monte_carlo(
         for i in range(0, n, chunk_size)
     ]
     if workers is not None:
-        with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+        with concurrent.futures.ProcessPoolExecutor(
+            max_workers=workers, initializer=_ignore_interrupt
+        ) as pool:
             chunks = _collect(pool, tasks, n, progress)
     else:
         chunks = _collect(executor, tasks, n, progress)
@@ -520,6 +523,11 @@ def _check_count(name, value):
     if value < 1:
         raise ValueError(f"{name} must be >= 1, got {value!r}")
     return int(value)
+
+
+def _ignore_interrupt():
+    """Worker initializer: leave Ctrl-C to the parent, which cancels the chunks."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _collect(executor, tasks, n, progress):
