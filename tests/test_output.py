@@ -15,6 +15,18 @@ def test_creates_missing_folder_and_writes_atomically(tmp_path):
     assert set(manifest) == {"metrics.csv"}
 
 
+def test_files_get_the_usual_permissions(tmp_path):
+    import os
+    import stat
+
+    mask = os.umask(0o022)
+    try:
+        path = OutputDir(tmp_path).write_text("a.csv", "x")
+    finally:
+        os.umask(mask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o644
+
+
 def test_rewrites_its_own_files(tmp_path):
     OutputDir(tmp_path).write_text("report.md", "one")
     OutputDir(tmp_path).write_text("report.md", "two")
