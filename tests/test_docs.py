@@ -7,7 +7,8 @@
 - the examples of every docstring of the package run as doctests
   (``doctest`` over each module of ``auv_control/``, one test per module,
   under pytest's warnings-as-errors);
-- the ``>>>`` examples of the documentation pages run as doctests too.
+- the ``>>>`` examples of the documentation pages run as doctests too;
+- the tests that the pages cite (``test_x.py::test_name``) exist.
 """
 
 import doctest
@@ -185,3 +186,25 @@ def test_page_examples_run(page):
     failures, tries, report = _run_doctests([test])
     assert tries > 0
     assert failures == 0, report
+
+
+# -- the tests the pages cite --------------------------------------------------
+
+CITED = sorted(
+    {
+        match
+        for path in DOCS.rglob("*.rst")
+        if not {"_build", "generated", "auto_examples"} & set(path.parts)
+        for match in re.findall(r"(test_\w+\.py)::(test_\w+)", path.read_text(encoding="utf-8"))
+    }
+)
+
+
+def test_pages_cite_tests():
+    assert CITED, "docs/theory.rst cites the tests of its closed forms"
+
+
+@pytest.mark.parametrize(("module", "name"), CITED, ids=[f"{m}::{n}" for m, n in CITED])
+def test_cited_test_exists(module, name):
+    source = (Path(__file__).resolve().parent / module).read_text(encoding="utf-8")
+    assert re.search(rf"^def {name}\(", source, re.MULTILINE), f"{module} has no {name}"
