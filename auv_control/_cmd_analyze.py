@@ -41,7 +41,8 @@ def register(subparsers):
         help="sliding-mode controller: smc (a1=1, beta=20, eps=0.5) or ismc "
         "(also a2=0.25); default smc",
     )
-    parser.add_argument("--out", default="analysis", help="output folder (default: analysis)")
+    parser.add_argument("--out", default="auv_control_analysis",
+                        help="output folder (default: auv_control_analysis)")
     parser.add_argument("--force", action="store_true",
                         help="overwrite files in --out that auv-control did not write")
     parser.add_argument("--format", choices=FORMATS, default="png",
