@@ -15,11 +15,13 @@ def test_readme_example_runs(monkeypatch, capsys):
     import matplotlib.pyplot as plt
 
     monkeypatch.setattr(plt, "show", lambda: None)
-    (example,) = _blocks("python")
+    example, analysis = _blocks("python")
     exec(compile(example, "README.md", "exec"), {})
     printed = capsys.readouterr().out
     assert "heading after 20 s" in printed
     assert "-40." in printed and "-1.724" in printed
+    exec(compile(analysis, "README.md", "exec"), {})
+    assert "phase_margin" in capsys.readouterr().out
 
 
 def test_ci_runs_the_readme_test_command_verbatim():
