@@ -11,7 +11,7 @@ import numbers
 import control as ct
 import numpy as np
 
-from ._validation import check_real
+from ._validation import check_real, check_times
 
 __all__ = ["metrics_from_arrays", "response_metrics"]
 
@@ -41,20 +41,6 @@ METRIC_UNITS = {
 
 #: Half-width of the settling band, as a fraction of ``|e1(0)|``.
 SETTLING_BAND = 0.02
-
-
-def _check_time(time):
-    try:
-        t = np.asarray(time, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"time must be an array of times [s], got {time!r}") from None
-    if t.ndim != 1 or t.size < 2:
-        raise ValueError(f"time must be a 1-D array of at least 2 times [s], got shape {t.shape}")
-    if not np.all(np.isfinite(t)):
-        raise ValueError("time must hold finite values; it has NaN or inf")
-    if not np.all(np.diff(t) > 0):
-        raise ValueError("time must be strictly increasing")
-    return t
 
 
 def _check_signal(name, value, n_t):
@@ -215,7 +201,7 @@ def metrics_from_arrays(time, e1, s, tau, eps, tail=5.0):
     >>> m["settling_time"].round(3)
     array([3.912, 3.912])
     """
-    t = _check_time(time)
+    t = check_times("time", time)
     e1 = _check_signal("e1", e1, t.size)
     s = _check_signal("s", s, t.size)
     tau = _check_signal("tau", tau, t.size)

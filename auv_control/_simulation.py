@@ -7,7 +7,7 @@ import numpy as np
 
 from ._controllers import GAINS, check_gains
 from ._parameters import SteeringParameters
-from ._validation import check_names
+from ._validation import check_names, check_times
 
 __all__ = ["simulate", "SimulationError"]
 
@@ -65,21 +65,7 @@ def _time_vector(T):
         if not (np.isfinite(T) and T > 0):
             raise ValueError(f"T must be a positive final time or an array of times, got {T!r}")
         return np.linspace(0.0, float(T), int(round(T / DEFAULT_DT)) + 1)
-    try:
-        times = np.asarray(T, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"T must be a number or an array of times [s], got {T!r}") from None
-    if times.ndim != 1 or times.size < 2:
-        raise ValueError(f"T must be a 1-D array of at least 2 times, got shape {times.shape}")
-    if not np.all(np.isfinite(times)):
-        raise ValueError("T must hold finite times; it has NaN or inf")
-    if not np.all(np.diff(times) > 0):
-        i = int(np.argmax(np.diff(times) <= 0))
-        raise ValueError(
-            f"T must be strictly increasing; T[{i}] = {float(times[i])!r} "
-            f">= T[{i + 1}] = {float(times[i + 1])!r}"
-        )
-    return times
+    return check_times("T", T)
 
 
 def _input_signal(name, value, times):

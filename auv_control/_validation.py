@@ -83,3 +83,24 @@ def check_name(name, value):
     if not isinstance(value, str) or not value:
         raise TypeError(f"{name} must be a non-empty str, got {value!r}")
     return value
+
+
+def check_times(name, value):
+    """Return `value` as a 1-D float array of at least 2 finite, strictly increasing times."""
+    try:
+        times = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an array of times [s], got {value!r}") from None
+    if times.ndim != 1 or times.size < 2:
+        raise ValueError(
+            f"{name} must be a 1-D array of at least 2 times, got shape {times.shape}"
+        )
+    if not np.all(np.isfinite(times)):
+        raise ValueError(f"{name} must hold finite times; it has NaN or inf")
+    if not np.all(np.diff(times) > 0):
+        i = int(np.argmax(np.diff(times) <= 0))
+        raise ValueError(
+            f"{name} must be strictly increasing; {name}[{i}] = {float(times[i])!r} "
+            f">= {name}[{i + 1}] = {float(times[i + 1])!r}"
+        )
+    return times
