@@ -541,10 +541,11 @@ class Margins:
         ``inf`` with no crossover, 0 if the closed loop is already unstable.
     peak_sensitivity : float
         ``Ms = max |S(jw)|``, ``S = 1 / (1 + L)`` (dimensionless); ``1 / Ms``
-        is the smallest distance of the Nyquist curve to -1.
+        is the smallest distance of the Nyquist curve to -1. NaN when the
+        closed loop is unstable (then ``max |S(jw)|`` measures nothing).
     peak_frequency : float
         Frequency [rad/s] of `peak_sensitivity` (``inf`` if the supremum is
-        approached as ``w -> inf``).
+        approached as ``w -> inf``; NaN when the closed loop is unstable).
     closed_loop_stable : bool
         Whether every pole of ``feedback(L, 1)`` has a negative real part.
     open_loop_unstable_poles : int
@@ -768,7 +769,10 @@ def margins(L):
         delay = float(min(delays)) if delays else 0.0
     else:
         delay = np.inf
-    peak, where = _linf_norm(*(np.asarray(M, dtype=float) for M in (S.A, S.B, S.C, S.D)))
+    if stable:
+        peak, where = _linf_norm(*(np.asarray(M, dtype=float) for M in (S.A, S.B, S.C, S.D)))
+    else:  # the L-infinity norm of an unstable S is no robustness measure
+        peak, where = np.nan, np.nan
     count = int(ct.nyquist_response(L, _nyquist_omega(L, ol_poles, cl_poles)).count)
     return Margins(
         gain_margin=float(gm), phase_margin=float(pm), gain_crossover=float(wgc),

@@ -15,6 +15,7 @@ simulator call :func:`sliding_mode_law`; nothing else writes the law again.
 import numpy as np
 
 from ._dynamics import yaw_inertia, yaw_moment
+from ._validation import check_choice
 
 __all__ = ["sliding_mode_law", "heading_error"]
 
@@ -108,6 +109,13 @@ def sliding_mode_law(
     e1 : float or ndarray
         Heading error [rad].
 
+    Raises
+    ------
+    ValueError
+        If `law` or `boundary` is not one of the accepted names. (The numbers
+        are not checked here, on the simulation's hot path; the controller
+        factories and :func:`simulate` check them.)
+
     Notes
     -----
     The corrected law gives, for the nominal plant and ``d = 0``,
@@ -124,13 +132,19 @@ def sliding_mode_law(
     >>> round(float(tau), 9), s, e1
     (-167.0, 1.0, 1.0)
     """
-    scale_f, sign, cancel_integral = LAWS[law]
+    try:
+        scale_f, sign, cancel_integral = LAWS[law]
+        boundary_layer = BOUNDARY_LAYERS[boundary]
+    except (KeyError, TypeError):
+        check_choice("law", law, tuple(LAWS))
+        check_choice("boundary", boundary, tuple(BOUNDARY_LAYERS))
+        raise
     e1 = heading_error(psi, psi_d, wrap)
     e1_dot = r - r_d
     s = a1 * e1 + e1_dot + a2 * z
     inertia = yaw_inertia(model)
     f = yaw_moment(v, r, model)
-    bracket = rdot_d - a1 * e1_dot + sign * beta * BOUNDARY_LAYERS[boundary](s / eps)
+    bracket = rdot_d - a1 * e1_dot + sign * beta * boundary_layer(s / eps)
     if cancel_integral:
         bracket = bracket - a2 * e1
     tau = inertia * bracket - (inertia * f if scale_f else f)

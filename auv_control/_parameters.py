@@ -232,7 +232,7 @@ class SteeringParameters:
         Parameters
         ----------
         factor : float, optional
-            One factor (dimensionless) applied to every coefficient but the
+            One factor (dimensionless, > 0) applied to every coefficient but the
             speed ``u0``; ``1.2`` is the paper's "+20 %". Default: no common
             factor.
         **factors : float
@@ -249,7 +249,7 @@ class SteeringParameters:
         TypeError
             If a factor is not a real number.
         ValueError
-            If a factor is not finite, a name is not a field, or the scaled
+            If a factor is not finite and positive, a name is not a field, or the scaled
             coefficients are invalid (for example ``m - Y_vdot <= 0``).
 
         Notes
@@ -268,10 +268,10 @@ class SteeringParameters:
         check_names("perturbed()", factors, self.fields())
         scale = dict.fromkeys(self.fields(), 1.0)
         if factor is not None:
-            factor = check_real("factor", factor)
+            factor = check_real("factor", factor, positive=True)
             scale.update(dict.fromkeys((f for f in self.fields() if f != "u0"), factor))
         for name, value in factors.items():
-            scale[name] = check_real(f"factor for {name}", value)
+            scale[name] = check_real(f"factor for {name}", value, positive=True)
         return dataclasses.replace(
             self, **{name: getattr(self, name) * scale[name] for name in self.fields()}
         )

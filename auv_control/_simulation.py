@@ -7,7 +7,7 @@ import numpy as np
 
 from ._controllers import GAINS, check_gains
 from ._parameters import SteeringParameters
-from ._validation import check_names, check_times
+from ._validation import check_names, check_real, check_times
 
 __all__ = ["simulate", "SimulationError"]
 
@@ -114,9 +114,14 @@ def _initial_state(system, x0):
         lookup = _short_names(system) | {label: i for i, label in enumerate(labels)}
         check_names("x0", x0, lookup)
         for key, value in x0.items():
-            state[lookup[key]] = value
+            state[lookup[key]] = check_real(f"x0[{key!r}]", value)
     else:
-        values = np.asarray(x0, dtype=float).ravel()
+        try:
+            values = np.asarray(x0, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise TypeError(
+                f"x0 must be a sequence of numbers or a dict of them by state name, got {x0!r}"
+            ) from None
         if values.size > n:
             raise ValueError(
                 f"x0 has {values.size} values but {system.name!r} has {n} states "

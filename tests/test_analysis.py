@@ -342,6 +342,8 @@ def test_margins_unstable_closed_loop_obeys_nyquist(L, unstable_cl):
     assert Z == unstable_cl
     assert m.encirclements + m.open_loop_unstable_poles == Z
     assert not m.closed_loop_stable and m.delay_margin == 0.0
+    # max |S(jw)| of an unstable loop is no robustness measure: not reported.
+    assert np.isnan(m.peak_sensitivity) and np.isnan(m.peak_frequency)
 
 
 @pytest.mark.parametrize("matched", [False, True], ids=["nominal-model", "matched-model"])

@@ -70,3 +70,13 @@ def test_heading_error_wraps_to_half_open_interval():
     big = heading_error(RNG.uniform(-50, 50, 1000), 0.0, wrap=True)
     assert np.all((big > -np.pi) & (big <= np.pi))
     assert heading_error(3 * np.pi, 0.0) == 3 * np.pi
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [({"law": "corected"}, r"law must be one of .*did you mean 'corrected'"),
+     ({"boundary": "sign"}, "boundary must be one of 'sat', 'tanh'")],
+)
+def test_unknown_law_or_boundary_is_named(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        sliding_mode_law(0, 0, 0, 0, 0, 1.0, 0, MODEL, 1.0, 0.0, 20.0, 0.5, **kwargs)

@@ -69,8 +69,17 @@ def test_invalid_values_name_the_field(changes, error, match):
 
 
 def test_perturbation_that_breaks_inertia_is_rejected():
+    light = SteeringParameters(**(PAPER | {"Y_vdot": 10.0}))
     with pytest.raises(ValueError, match="m - Y_vdot"):
-        SteeringParameters.paper().perturbed(Y_vdot=-1.2)
+        light.perturbed(Y_vdot=5.0)
+
+
+@pytest.mark.parametrize("factor", [0.0, -1.0])
+def test_factors_must_be_positive(factor):
+    with pytest.raises(ValueError, match=f"factor must be > 0, got {factor}"):
+        SteeringParameters.paper().perturbed(factor)
+    with pytest.raises(ValueError, match="factor for N_r must be > 0"):
+        SteeringParameters.paper().perturbed(N_r=factor)
 
 
 @pytest.mark.parametrize("method", ["perturbed", "replace"])

@@ -112,6 +112,8 @@ LOOP = closed_loop(steering_plant(), smc_controller())
         ({"x0": [0, 0, 1, 0, 0]}, ValueError, "x0 has 5 values but 'auv_loop' has 3 states"),
         ({"x0": {"phi": 1.0}}, ValueError, r"x0 has unknown name 'phi' \(did you mean 'psi'\?\)"),
         ({"x0": [np.inf]}, ValueError, "x0 must be finite"),
+        ({"x0": "abc"}, TypeError, "x0 must be a sequence of numbers or a dict"),
+        ({"x0": {"psi": "a"}}, TypeError, r"x0\['psi'\] must be a real number"),
         ({"params": {"N_R": -80.0}}, ValueError,
          r"params has unknown name 'N_R' \(did you mean 'N_r'\?\)"),
         ({"params": {"Y_vdot": 50.0}}, ValueError, "m - Y_vdot"),
