@@ -16,9 +16,13 @@ Choices the paper leaves open
 ``a1 = 1`` 1/s
     Inside the boundary layer the error decays as ``exp(-a1 t)`` (2 % settling
     ``ln(50)/a1 = 3.9`` s), well separated from the layer's pole
-    ``-beta/eps = -40`` 1/s and from the sway pole ``-1.72`` 1/s, with a
-    moment that stays near the saturated reaching value
-    ``(I_z - N_rdot) beta = 167`` N·m.
+    ``-beta/eps = -40`` 1/s and from the sway pole ``-1.72`` 1/s. The
+    reaching phase (about 0.025 s) asks for the switching moment
+    ``(I_z - N_rdot) beta = 167`` N·m; the measured peak ``|tau|`` is larger,
+    199 N·m at t = 0.024 s, because cancelling the plant's own moment
+    (the ``-f`` term, mostly ``-N_r r``) adds about 36 N·m once the yaw rate
+    has reached ``r = -0.47`` rad/s. After the layer is reached the moment
+    decays with the error.
 ``a2 = a1**2 / 4 = 0.25`` 1/s²
     Makes the ISMC's error dynamics inside the layer, ``s**2 + a1 s + a2``,
     critically damped (double pole at ``-a1/2``).
@@ -259,7 +263,9 @@ class Scenario:
         -------
         ndarray
             Every 2 ms (or `dt` if finer) over the first 0.5 s, then every
-            `dt` to `duration`.
+            `dt`; the last time is exactly `duration`. When `dt` does not
+            divide the time after 0.5 s, the last interval is shorter than
+            `dt` (never longer).
 
         Examples
         --------
@@ -267,13 +273,17 @@ class Scenario:
         >>> t = Scenario("x", duration=2.0, dt=0.5).times()
         >>> t[:2].tolist(), t[-3:].tolist()
         ([0.0, 0.002], [1.0, 1.5, 2.0])
+        >>> Scenario("x", duration=2.0, dt=0.7).times()[-4:].tolist()
+        [0.5, 1.2, 1.9, 2.0]
         """
         fine = min(START_DT, self.dt)
         span = min(START_SPAN, self.duration)
-        start = np.arange(0.0, span - fine / 2, fine)
-        rest = np.arange(span, self.duration + self.dt / 2, self.dt)
-        times = np.concatenate([start, rest])
-        return times[times <= self.duration * (1 + 1e-12)]
+        start = fine * np.arange(int(np.ceil(span / fine - 1e-9)))  # below span
+        tol = 1e-9 * self.dt  # times this close to the end are the end
+        steps = int(np.floor((self.duration - span) / self.dt + 1e-9))
+        rest = span + self.dt * np.arange(steps + 1)
+        rest = rest[rest < self.duration - tol]
+        return np.concatenate([start, rest, [self.duration]])
 
     def disturbance(self, t):
         """The disturbance yaw moment d1(t) [N·m].
@@ -441,6 +451,28 @@ def predicted_error(scenario):
     (ISMC). The sum of the two bounds the error once the transients
     (decaying at least as fast as the slowest closed-loop pole) have gone.
 
+    The loop is linear only while :math:`|S| \le \varepsilon` (for the
+    ISMC, :math:`|S_R| \le \varepsilon`), so the closed form holds only if
+    the steady :math:`S = \varepsilon d_c/(\beta M_r) + d_A \cos(\omega t +
+    \phi)/(M_r |j\omega + k|)` stays inside the layer:
+
+    .. math::
+
+        |d_c| + |d_A| \frac{k}{|j\omega + k|} < \beta M_r .
+
+    The left side is at most :math:`|d_c| + |d_A|`, and
+    :math:`|d_c| + |d_A| < \beta M_r` also makes every :math:`S` outside the
+    layer move towards it (:math:`S \dot S < 0`, the reaching condition),
+    since :math:`\dot S = d_1/M_r - \beta` there for :math:`S > \varepsilon`.
+    Beyond the bound, e.g. a constant :math:`d_c > \beta M_r = 167` N·m with
+    the paper's gains, :math:`\dot S > 0` for every :math:`S`: no steady
+    state exists and the heading diverges. (On a plant whose inertia
+    :math:`M_p` differs from the model's :math:`M_r`, at rest
+    :math:`\dot S = d_1/M_p - \beta\,(M_r/M_p)\,\mathrm{sat}(S/\varepsilon)`:
+    both terms are divided by :math:`M_p`, so the bound on :math:`d_1` is the
+    same :math:`\beta M_r` of the controller's model; the formula above is not
+    claimed for such plants.)
+
     Parameters
     ----------
     scenario : Scenario
@@ -459,7 +491,8 @@ def predicted_error(scenario):
         If `scenario` is not a Scenario.
     ValueError
         If the scenario perturbs the plant or uses another law (the formula
-        assumes the law cancels the plant exactly).
+        assumes the law cancels the plant exactly), or if its disturbance
+        breaks the bound above (no steady state inside the boundary layer).
 
     Examples
     --------
@@ -481,6 +514,16 @@ def predicted_error(scenario):
     inertia = yaw_inertia(scenario.model.as_dict())
     k = scenario.beta / scenario.eps
     jw = 1j * scenario.d_frequency
+    authority = scenario.beta * inertia
+    demand = abs(scenario.d_constant) + abs(scenario.d_amplitude) * k / abs(jw + k)
+    if not demand < authority:
+        raise ValueError(
+            f"scenario {scenario.name!r}: the disturbance (d_constant = "
+            f"{scenario.d_constant!r} N·m, d_amplitude = {scenario.d_amplitude!r} N·m) "
+            f"gives |d_c| + |d_A| k/|jw + k| = {demand:.6g} N·m, not below the bound "
+            f"beta (I_z - N_rdot) = {authority:.6g} N·m: S leaves the boundary layer, "
+            "there is no steady state and no closed form"
+        )
     if scenario.controller == "smc":
         offset = scenario.eps * scenario.d_constant / (scenario.a1 * scenario.beta * inertia)
         gain = 1.0 / (inertia * abs(jw + k) * abs(jw + scenario.a1))

@@ -95,6 +95,45 @@ def test_times_grid():
     np.testing.assert_allclose(Scenario("x", duration=0.1, dt=0.001).times()[-1], 0.1)
 
 
+@pytest.mark.parametrize("dt", [0.07, 0.05, 0.03, 0.3, 0.001])
+@pytest.mark.parametrize("duration", [2.0, 7.3, 30.0])
+def test_times_end_exactly_at_duration(duration, dt):
+    t = Scenario("x", duration=duration, dt=dt).times()
+    assert t[0] == 0.0 and t[-1] == duration  # exactly: the metrics' tail window uses it
+    steps = np.diff(t)
+    assert np.all(steps > 0) and np.all(steps <= dt * (1 + 1e-9))
+    after = t[t >= 0.5 - 1e-12]  # every dt from 0.5 s on, then a shorter last step
+    np.testing.assert_allclose(after[:-1], 0.5 + dt * np.arange(len(after) - 1), atol=1e-12)
+    assert 0 < after[-1] - after[-2] <= dt * (1 + 1e-9)
+
+
+def test_times_with_dt_not_dividing_duration():
+    t = Scenario("x", duration=2.0, dt=0.07).times()
+    # 0.5 + 21 * 0.07 = 1.97 is the last full step; then 2.0 itself.
+    np.testing.assert_allclose(t[-3:], [1.90, 1.97, 2.0], atol=1e-12)
+    assert t[-1] == 2.0
+
+
+def test_module_notes_match_the_measured_peak_moment():
+    import auv_control._scenarios as module
+    from auv_control._dynamics import yaw_moment
+
+    resp = run_scenario(short("nominal-smc", duration=1.0))
+    i = int(np.argmax(np.abs(resp.outputs["tau"])))
+    v, r, s = (float(resp.outputs[k][i]) for k in ("v", "r", "s"))
+    p = PAPER.as_dict()
+    assert s > 0.5  # still reaching: sat(S/eps) = 1
+    # The law there: tau = -f(v, r) + M_r (-a1 r - beta).
+    tau = -yaw_moment(v, r, p) + M_R * (-1.0 * r - 20.0)
+    np.testing.assert_allclose(resp.outputs["tau"][i], tau, rtol=1e-9)
+    notes = " ".join(module.__doc__.replace("`", "").split())
+    assert f"{20.0 * M_R:.0f} N·m" in notes  # the switching moment, 167
+    assert f"{abs(tau):.0f} N·m" in notes  # the measured peak, 199
+    assert f"about {abs(yaw_moment(v, r, p)):.0f} N·m" in notes  # what -f adds
+    assert f"r = {r:.2f} rad/s" in notes
+    assert "stays near" not in notes
+
+
 @pytest.mark.parametrize(
     ("changes", "error", "match"),
     [
@@ -283,6 +322,49 @@ def test_combined_stays_bounded():
     # The perturbed plant is not covered by the closed form; it stays within
     # twice the nominal bound after the transient.
     assert np.max(np.abs(tail(resp, 2 * np.pi))) < 2 * (abs(offset) + amplitude)
+
+
+BOUND = 20.0 * M_R  # beta (I_z - N_rdot) = 167 N·m
+
+
+def test_predicted_error_beyond_the_bound_raises():
+    # Beyond beta M_r, dS/dt = d/M_r - beta > 0 for every S: no steady state.
+    diverging = dataclasses.replace(get_scenario("constant-smc"), d_constant=300.0)
+    with pytest.raises(ValueError, match=r"d_constant = 300.0 N·m.* = 300 N·m, not below "
+                       r"the bound beta \(I_z - N_rdot\) = 167 N·m"):
+        predicted_error(diverging)
+    with pytest.raises(ValueError, match=r"not below the bound"):
+        predicted_error(dataclasses.replace(diverging, d_constant=-BOUND))
+    with pytest.raises(ValueError, match=r"d_amplitude = 100.0 N·m"):  # 100 + 99.97 > 167
+        predicted_error(dataclasses.replace(get_scenario("combined-ismc"), perturbation=1.0,
+                                            d_constant=100.0, d_amplitude=100.0))
+    # The simulation agrees: S leaves the layer and grows at d/M_r - beta.
+    resp = run_scenario(dataclasses.replace(diverging, duration=2.0, dt=0.1))
+    late = resp.time >= 1.0
+    slope = np.polyfit(resp.time[late], resp.outputs["s"][late], 1)[0]
+    np.testing.assert_allclose(slope, 300.0 / M_R - 20.0, rtol=1e-6)
+
+
+def test_predicted_error_holds_just_inside_the_bound():
+    d = 0.95 * BOUND  # steady S = eps d / (beta M_r) = 0.95 eps: inside the layer
+    scenario = dataclasses.replace(get_scenario("constant-smc"), d_constant=d,
+                                   duration=15.0, dt=0.1)
+    offset, _ = predicted_error(scenario)
+    np.testing.assert_allclose(offset, 0.5 * d / (1.0 * 20.0 * M_R))
+    resp = run_scenario(scenario)
+    np.testing.assert_allclose(resp.outputs["e1"][-1], offset, rtol=1e-4)
+    np.testing.assert_allclose(resp.outputs["s"][-1], 0.95 * 0.5, rtol=1e-4)
+
+
+def test_predicted_error_bound_weights_the_cosine_by_the_layer_filter():
+    # At w = 100 rad/s the layer's pole k = 40 filters d_A by k/|jw + k| = 0.371:
+    # 300 N·m of amplitude is inside the bound, 300 N·m constant is not.
+    fast = dataclasses.replace(get_scenario("cosine-smc"), d_amplitude=300.0,
+                               d_frequency=100.0)
+    _, amplitude = predicted_error(fast)
+    np.testing.assert_allclose(amplitude, 300.0 / (M_R * abs(100j + 40.0) * abs(100j + 1.0)))
+    with pytest.raises(ValueError, match=r"not below the bound"):
+        predicted_error(dataclasses.replace(fast, d_frequency=1.0))
 
 
 def test_predicted_error_rejections():
