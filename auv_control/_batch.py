@@ -26,6 +26,7 @@ from ._validation import check_choice, check_names, check_real
 
 __all__ = ["simulate_batch", "BatchResult"]
 
+#: The controllers of the heading loop: the boundary-layer SMC and the ISMC.
 CONTROLLERS = ("smc", "ismc")
 TOLERANCES = ("per-run", "pooled")
 METHODS = ("RK45", "DOP853", "RK23")
@@ -240,7 +241,7 @@ def _column(values):
 
 def simulate_batch(
     T, params=None, *, controller="smc", model=None, x0=None, psi_d=0.0,
-    d=0.0, d_amplitude=0.0, d_frequency=0.0,
+    d=0.0, d_amplitude=0.0, d_frequency=1.0,
     a1=1.0, a2=None, beta=20.0, eps=0.5,
     law="corrected", boundary="sat", wrap=False,
     method="RK45", rtol=DEFAULT_SOLVER["rtol"], atol=DEFAULT_SOLVER["atol"],
@@ -282,7 +283,9 @@ def simulate_batch(
         Amplitude [N·m] of a cosine disturbance added to `d` (default 0;
         the paper's Fig. 6 uses 2).
     d_frequency : float or array_like, optional
-        Its angular frequency [rad/s], >= 0 (default 0; the paper's is 1).
+        Its angular frequency [rad/s], >= 0 (default 1, the paper's eq. (20)
+        ``d1 = 2 cos t``, as :class:`Scenario`); 0 makes the cosine a
+        constant ``d_amplitude``.
     a1 : float or array_like, optional
         Sliding-surface slope [1/s], > 0 (default 1).
     a2 : float or array_like, optional

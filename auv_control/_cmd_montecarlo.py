@@ -6,9 +6,11 @@ import sys
 
 import numpy as np
 
+from ._batch import CONTROLLERS
 from ._metrics import METRIC_KEYS, METRIC_UNITS
 from ._montecarlo import (
     SAMPLERS,
+    TAIL,
     _print_progress,
     monte_carlo,
     plot_envelope,
@@ -41,12 +43,15 @@ def register(subparsers):
     parser.add_argument("--sampler", choices=SAMPLERS, default="uniform",
                         help="uniform in the box, its corners, or a Latin hypercube "
                         "(default uniform)")
-    parser.add_argument("--controller", choices=("smc", "ismc"), default=None,
+    parser.add_argument("--controller", choices=CONTROLLERS, default=None,
                         help="controller (default smc, or the scenario's)")
     parser.add_argument("--scenario", default=None, metavar="NAME",
                         help="a scenario of 'auv-control reproduce' (its initial state, "
                         "disturbance, gains, horizon and controller); default the paper's "
                         "nominal case, 20 s")
+    parser.add_argument("--tail", type=float, default=TAIL, metavar="SECONDS",
+                        help="final window of the steady-state error [s], at most half "
+                        f"the horizon (default {TAIL:g})")
     parser.add_argument("--workers", type=int, default=1,
                         help="processes to run the chunks on (default 1: this process)")
     parser.add_argument("--chunk-size", type=int, default=500,
@@ -82,9 +87,11 @@ def _markdown(result):
         f"- box: ±{100 * s['box']:g} % on {', '.join(s['coefficients'])} "
         f"(sampler `{s['sampler']}`, seed {s['seed']}); the controller keeps the nominal model",
         f"- scenario: {s['scenario']}, {s['duration']:g} s",
-        f"- converged (2 % settled, final and steady-state |e1| <= {s['threshold']:g} rad): "
+        f"- converged (final |e1| and max |e1| over the last {s['tail']:g} s "
+        f"<= {s['threshold']:g} rad, and 2 % settled if e1(0) != 0): "
         f"{summary['converged']} of {summary['runs']} "
         f"({100 * summary['fraction_converged']:.1f} %)",
+        f"- diverged (integration failed; nan metrics): {summary['diverged']}",
         "",
         "| metric | unit | min | median | max |",
         "|---|---|---|---|---|",
@@ -126,7 +133,7 @@ def run(args):
     chunks = math.ceil(args.n / args.chunk_size) if args.n > 0 and args.chunk_size > 0 else 1
     result = monte_carlo(
         args.n, box=args.box, sampler=args.sampler, seed=args.seed,
-        controller=args.controller, scenario=args.scenario,
+        controller=args.controller, scenario=args.scenario, tail=args.tail,
         workers=args.workers if args.workers > 1 else None, chunk_size=args.chunk_size,
         progress=_print_progress if chunks > 1 else None,
     )
@@ -152,6 +159,7 @@ def run(args):
         f"({100 * summary['fraction_converged']:.1f} %); worst settling time "
         f"{worst['value']:.3f} s (run {worst['run']}); worst steady-state error "
         f"{summary['worst_steady_state_error']['value']:.3g} rad"
+        + (f"; {summary['diverged']} diverged" if summary["diverged"] else "")
     )
     print(f"wrote {', '.join(names)} to {out.path}", file=sys.stdout)
     return 0

@@ -4,9 +4,12 @@ The plant's coefficients are drawn in the box
 :math:`[(1 - b)\,p_i, (1 + b)\,p_i]` around the nominal model (each
 coefficient scaled by its own factor), the controller keeps the nominal model,
 and the runs are simulated in chunks by :func:`simulate_batch`. Each run is
-reduced to its metrics (:func:`metrics_from_arrays`); only those, and a coarse
-heading envelope, are kept, so memory is bounded by the chunk size. Chunks can
-go to any ``concurrent.futures.Executor``.
+reduced to its metrics (:func:`metrics_from_arrays`) on the output grid of
+:meth:`Scenario.times`, so that a run here and the same run through
+:func:`run_scenario` give the same metrics; only those, and a coarse heading
+envelope, are kept, so memory is bounded by the chunk size. Chunks can go to
+any ``concurrent.futures.Executor``. A run whose integration fails is marked
+diverged (``nan`` metrics) and the others go on.
 """
 
 import concurrent.futures
@@ -21,16 +24,16 @@ import numpy as np
 from scipy.stats import qmc
 
 from ._batch import CONTROLLERS, _coefficients, simulate_batch
+from ._controllers import check_gains
 from ._metrics import METRIC_KEYS, METRIC_UNITS, metrics_from_arrays
 from ._parameters import SteeringParameters
+from ._scenarios import UNCERTAIN, Scenario, get_scenario
+from ._simulation import SimulationError
 from ._validation import check_choice, check_names, check_real
 
 __all__ = ["monte_carlo", "MonteCarloResult", "plot_envelope", "plot_histograms"]
 
 SAMPLERS = ("uniform", "corners", "lhs")
-
-#: The coefficients that are uncertain by default: every field but the speed.
-UNCERTAIN = tuple(f for f in SteeringParameters.fields() if f != "u0")
 
 #: Percentiles [%] of the heading envelope (with the min and max).
 PERCENTILES = (5.0, 25.0, 50.0, 75.0, 95.0)
@@ -38,25 +41,32 @@ PERCENTILES = (5.0, 25.0, 50.0, 75.0, 95.0)
 #: Default convergence threshold [rad] on the final and steady-state |e1|.
 THRESHOLD = 0.01
 
+#: Default length [s] of the final window of the steady-state error.
+TAIL = 5.0
+
+_SCENARIO_DEFAULTS = {
+    f.name: f.default for f in dataclasses.fields(Scenario) if f.default is not dataclasses.MISSING
+}
+
 #: The study's default set-up: the paper's nominal case (psi(0) = 1 rad,
-#: psi_d = 0, no disturbance, Table II gains), 20 s.
+#: psi_d = 0, no disturbance, Table II gains), 20 s, on the output grid of a
+#: :class:`Scenario` (``dt``: its spacing after the first 0.5 s) and with its
+#: disturbance frequency (1 rad/s, eq. 20).
 DEFAULT_SETUP = {
     "name": "nominal",
     "duration": 20.0,
+    "dt": _SCENARIO_DEFAULTS["dt"],
     "x0": (0.0, 0.0, 1.0),
     "psi_d": 0.0,
     "d": 0.0,
     "d_amplitude": 0.0,
-    "d_frequency": 0.0,
+    "d_frequency": _SCENARIO_DEFAULTS["d_frequency"],
     "gains": {"a1": 1.0, "beta": 20.0, "eps": 0.5},
     "a2": 0.25,
     "law": "corrected",
     "controller": "smc",
     "model": None,
 }
-
-#: Output spacing [s] of the simulations the metrics are computed from.
-METRIC_DT = 0.01
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -79,6 +89,9 @@ class MonteCarloResult:
         ``|e1|`` at the end of the horizon [rad].
     converged : ndarray of bool, shape (n,)
         Whether the run converged (see :func:`monte_carlo`).
+    diverged : ndarray of bool, shape (n,)
+        Whether the run's integration failed (its metrics and final error are
+        ``nan``, its heading is left out of the envelope).
     summary : dict
         Fraction converged and the worst cases; see :func:`monte_carlo`.
     envelope : dict
@@ -91,8 +104,8 @@ class MonteCarloResult:
     settings : dict
         The study's arguments (``n``, ``box``, ``sampler``, ``seed``,
         ``controller``, ``scenario`` (its name), ``coefficients``,
-        ``duration`` [s], ``threshold`` [rad], ``chunk_size``, ``psi_d``
-        [rad]).
+        ``duration`` [s], ``dt`` [s], ``tail`` [s], ``threshold`` [rad],
+        ``chunk_size``, ``psi_d`` [rad]).
 
     Examples
     --------
@@ -108,6 +121,7 @@ class MonteCarloResult:
     metrics: dict
     final_error: np.ndarray
     converged: np.ndarray
+    diverged: np.ndarray
     summary: dict
     envelope: dict
     psi: np.ndarray | None
@@ -126,8 +140,9 @@ class MonteCarloResult:
         str
             Columns ``run``, ``converged``, the factor of each uncertain
             coefficient (``factor_<name>``), every coefficient's value, the
-            final error ``final_error_rad`` and the metrics (their units in
-            the header: ``settling_time_s``, ...).
+            final error ``final_error_rad``, the metrics (their units in
+            the header: ``settling_time_s``, ...) and ``diverged`` (1 if the
+            run's integration failed; its numbers are then ``nan``).
 
         Examples
         --------
@@ -144,6 +159,7 @@ class MonteCarloResult:
         for key in METRIC_KEYS:
             unit = METRIC_UNITS[key].replace("·", "").replace("²", "2")
             columns[key if unit == "1" else f"{key}_{unit}"] = self.metrics[key]
+        columns["diverged"] = self.diverged.astype(int)
         buffer = io.StringIO()
         buffer.write(",".join(columns) + "\n")
         table = np.column_stack([np.asarray(c, dtype=float) for c in columns.values()])
@@ -184,8 +200,8 @@ def _sample_factors(n, k, box, sampler, seed):
     return 1.0 + box * (2.0 * unit - 1.0)
 
 
-def _setup(scenario, controller, duration):
-    """The simulate_batch arguments of the study's scenario, and its model."""
+def _setup(scenario, controller, duration, tail):
+    """The simulate_batch arguments of the study's scenario, its model and times."""
     if scenario is None:
         setup = dict(DEFAULT_SETUP)
     elif isinstance(scenario, Mapping):
@@ -193,24 +209,38 @@ def _setup(scenario, controller, duration):
         setup = DEFAULT_SETUP | {"name": "custom"} | dict(scenario)
     else:
         setup = _scenario_setup(scenario)
+    if not isinstance(setup["name"], str) or not setup["name"]:
+        raise TypeError(f"scenario['name'] must be a non-empty str, got {setup['name']!r}")
     if duration is not None:
-        setup["duration"] = check_real("duration", duration, positive=True)
-    if setup["duration"] < 5.0 + METRIC_DT:
+        setup["duration"] = duration
+    setup["duration"] = check_real("duration", setup["duration"], positive=True)
+    tail = check_real("tail", tail, positive=True)
+    if setup["duration"] < 2 * tail:
         raise ValueError(
-            f"duration must exceed the 5 s steady-state window, got {setup['duration']!r} s"
+            f"duration must be at least twice tail (the steady-state window at the end): "
+            f"duration = {setup['duration']!r} s, tail = {tail!r} s; lengthen duration or "
+            "shorten tail"
         )
     setup["psi_d"] = check_real("psi_d", setup["psi_d"])
-    gains = dict(setup["gains"])
+    if not isinstance(setup["gains"], Mapping):
+        raise TypeError(
+            f"scenario['gains'] must be a dict of a1, beta, eps, got {setup['gains']!r}"
+        )
+    check_names("scenario['gains']", setup["gains"], DEFAULT_SETUP["gains"])
+    gains = check_gains(DEFAULT_SETUP["gains"] | dict(setup["gains"]))
     controller = setup["controller"] if controller is None else controller
     check_choice("controller", controller, CONTROLLERS)
     if controller == "ismc":
-        gains["a2"] = setup["a2"]
-    n_t = int(round(setup["duration"] / METRIC_DT)) + 1
+        gains |= check_gains({"a2": setup["a2"]})
+    # The output grid of the reproduction study: fine over the reaching phase.
+    grid = Scenario(setup["name"], duration=setup["duration"], dt=setup["dt"])
     return {
         "name": setup["name"],
         "model": setup["model"],
+        "tail": tail,
+        "dt": grid.dt,
         "kwargs": {
-            "T": np.linspace(0.0, setup["duration"], n_t),
+            "T": grid.times(),
             "controller": controller,
             "x0": setup["x0"],
             "psi_d": setup["psi_d"],
@@ -225,13 +255,6 @@ def _setup(scenario, controller, duration):
 
 def _scenario_setup(scenario):
     """Translate a :class:`Scenario` (or its name) of the reproduction study."""
-    try:
-        from ._scenarios import Scenario, get_scenario
-    except ImportError:  # pragma: no cover - only while the scenarios are missing
-        raise ValueError(
-            f"scenario {scenario!r}: the named scenarios are not available; pass a dict"
-        ) from None
-
     if isinstance(scenario, str):
         scenario = get_scenario(scenario)
     if not isinstance(scenario, Scenario):
@@ -242,6 +265,7 @@ def _scenario_setup(scenario):
     return {
         "name": scenario.name,
         "duration": scenario.duration,
+        "dt": scenario.dt,
         "x0": (0.0, 0.0, scenario.psi0),
         "psi_d": scenario.psi_d,
         "d": scenario.d_constant,
@@ -255,29 +279,62 @@ def _scenario_setup(scenario):
     }
 
 
+def _simulate_runs(kwargs, coefficients, model, runs):
+    """Simulate `runs` (indices into `coefficients`), halving around failures.
+
+    Returns the pairs ``(indices, BatchResult)`` of the runs that integrated
+    and the indices of those that failed on their own (diverged).
+    """
+    part = {f: v[runs] for f, v in coefficients.items()}
+    try:
+        return [(runs, simulate_batch(params=part, model=model, **kwargs))], []
+    except SimulationError:
+        if runs.size == 1:
+            return [], [int(runs[0])]
+    half = runs.size // 2
+    done_a, failed_a = _simulate_runs(kwargs, coefficients, model, runs[:half])
+    done_b, failed_b = _simulate_runs(kwargs, coefficients, model, runs[half:])
+    return done_a + done_b, failed_a + failed_b
+
+
 def _run_chunk(task):
     """Simulate one chunk and reduce it to metrics and envelope data (picklable)."""
-    kwargs, coefficients, model, grid, keep = task
-    res = simulate_batch(params=coefficients, model=model, **kwargs)
-    eps = kwargs["eps"]
-    metrics = metrics_from_arrays(res.time, res.e1, res.s, res.tau, eps, tail=5.0)
-    final = np.abs(res.e1[:, -1])
-    psi = res.psi[:, grid]
+    kwargs, coefficients, model, grid, keep, tail = task
+    size = len(next(iter(coefficients.values())))
+    done, failed = _simulate_runs(kwargs, coefficients, model, np.arange(size))
+    metrics = {key: np.full(size, np.nan) for key in METRIC_KEYS}
+    final, initial = np.full(size, np.nan), np.full(size, np.nan)
+    psi = np.full((size, grid.size), np.nan)
+    for runs, res in done:
+        values = metrics_from_arrays(res.time, res.e1, res.s, res.tau, kwargs["eps"], tail=tail)
+        for key in METRIC_KEYS:
+            metrics[key][runs] = values[key]
+        final[runs] = np.abs(res.e1[:, -1])
+        initial[runs] = np.abs(res.e1[:, 0])
+        psi[runs] = res.psi[:, grid]
+    diverged = np.zeros(size, dtype=bool)
+    diverged[failed] = True
+    ok = psi[~diverged]
+    count = ok.shape[0]
+    mean = ok.mean(axis=0) if count else np.zeros(grid.size)
     return {
         "metrics": metrics,
         "final_error": final,
-        "min": psi.min(axis=0),
-        "max": psi.max(axis=0),
-        "mean": psi.mean(axis=0),
-        "m2": ((psi - psi.mean(axis=0)) ** 2).sum(axis=0),
-        "count": psi.shape[0],
+        "initial_error": initial,
+        "diverged": diverged,
+        "min": ok.min(axis=0) if count else np.full(grid.size, np.inf),
+        "max": ok.max(axis=0) if count else np.full(grid.size, -np.inf),
+        "mean": mean,
+        "m2": ((ok - mean) ** 2).sum(axis=0),
+        "count": count,
+        "runs": size,
         "psi": psi if keep else None,
     }
 
 
 def monte_carlo(
     n, box=0.2, sampler="uniform", seed=None, controller=None, scenario=None, *,
-    coefficients=None, model=None, duration=None, threshold=THRESHOLD,
+    coefficients=None, model=None, duration=None, tail=TAIL, threshold=THRESHOLD,
     executor=None, workers=None, chunk_size=500, keep_psi=None, grid=201,
     progress=None,
 ):
@@ -313,13 +370,16 @@ def monte_carlo(
         and horizon. Default: the paper's nominal case, psi(0) = 1 rad,
         psi_d = 0, no disturbance, ``a1 = 1``, ``beta = 20``, ``eps = 0.5``
         (``a2 = 0.25`` for the ISMC), 20 s. A dict overrides some of these by
-        key: ``'name'``, ``'duration'`` [s], ``'x0'`` (v [m/s], r [rad/s],
-        psi [rad]), ``'psi_d'`` [rad], ``'d'``, ``'d_amplitude'`` [N·m],
-        ``'d_frequency'`` [rad/s], ``'gains'`` (dict of ``a1``, ``beta``,
-        ``eps``), ``'a2'`` [1/s²], ``'law'``, ``'controller'``, ``'model'``.
-        A :class:`Scenario` of the reproduction study, or its name (see
-        :func:`scenarios`), sets all of them; its own ``perturbation`` is
-        replaced by the box.
+        key: ``'name'``, ``'duration'`` [s], ``'dt'`` [s] (output spacing
+        after the first 0.5 s, as :class:`Scenario`; default 0.05),
+        ``'x0'`` (v [m/s], r [rad/s], psi [rad]), ``'psi_d'`` [rad],
+        ``'d'``, ``'d_amplitude'`` [N·m], ``'d_frequency'`` [rad/s] (default
+        1, eq. 20: ``d_amplitude`` alone is a cosine of 1 rad/s),
+        ``'gains'`` (dict of some of ``a1`` [1/s], ``beta`` [rad/s²],
+        ``eps`` [rad/s]; the others keep their defaults), ``'a2'`` [1/s²],
+        ``'law'``, ``'controller'``, ``'model'``. A :class:`Scenario` of the
+        reproduction study, or its name (see :func:`scenarios`), sets all of
+        them; its own ``perturbation`` is replaced by the box.
     coefficients : sequence of str, optional
         The uncertain coefficients (field names of
         :class:`SteeringParameters`). Default: all but the speed ``u0``:
@@ -329,8 +389,11 @@ def monte_carlo(
         default the scenario's (:meth:`SteeringParameters.paper` for the
         default).
     duration : float, optional
-        Simulated time [s], > 5 (the steady-state window); default the
-        scenario's (20 s for the default).
+        Simulated time [s], at least ``2 * tail``; default the scenario's
+        (20 s for the default).
+    tail : float, optional
+        Length [s] of the final window over which the steady-state error is
+        measured, > 0 and at most ``duration / 2`` (default 5 s).
     threshold : float, optional
         Convergence threshold [rad], > 0 (default 0.01 rad = 0.57 deg).
     executor : concurrent.futures.Executor, optional
@@ -360,7 +423,8 @@ def monte_carlo(
         Per-run factors, coefficients, metrics, final error and convergence,
         the heading envelope, and ``summary``, a dict with ``'runs'``,
         ``'converged'`` (count), ``'fraction_converged'``, ``'threshold'``
-        [rad], and ``'worst_settling_time'`` and
+        [rad], ``'diverged'`` (count of runs whose integration failed), and
+        ``'worst_settling_time'`` and
         ``'worst_steady_state_error'``, each a dict with the ``'run'`` index,
         its ``'value'`` (s or rad), ``'factors'`` and ``'params'`` (by name).
 
@@ -371,18 +435,33 @@ def monte_carlo(
         `workers` not int, `executor` not an Executor, `model` not a
         SteeringParameters, `progress` not callable).
     ValueError
-        If a value is out of range, a name (`sampler`, `controller`, a
-        coefficient, a scenario) is unknown, or both `executor` and
-        `workers` are given.
-    SimulationError
-        If a run diverges so far that its chunk's integration fails.
+        If a value is out of range, `duration` is shorter than
+        ``2 * tail``, a name (`sampler`, `controller`, a coefficient, a
+        scenario, a gain) is unknown, or both `executor` and `workers` are
+        given.
 
     Notes
     -----
-    A run has *converged* when its error settled (a finite 2 % settling
-    time), its final ``|e1|`` and its steady-state error (max ``|e1|`` over
-    the last 5 s) are at most `threshold`. The worst settling time counts
-    a run that never settled as infinitely slow.
+    A run has *converged* when its final ``|e1|`` and its steady-state error
+    (max ``|e1|`` over the last `tail` seconds) are at most `threshold` and,
+    if it starts off the reference (``e1(0) != 0``), it settled (a finite 2 %
+    settling time). A run from ``e1(0) = 0`` (disturbance rejection from
+    rest) has a settling band of width 0 and no settling time (``nan``), so
+    only the two error conditions apply to it. The worst settling time
+    counts a run that never settled as infinitely slow.
+
+    A run whose integration fails (:class:`SimulationError`: it diverged) is
+    found by halving its chunk until it is alone; it is marked in
+    ``diverged``, has ``nan`` metrics and final error, has not converged,
+    counts as infinitely bad in the worst cases, and is left out of the
+    envelope; the other runs go on. Halving re-simulates the runs that
+    shared a chunk with it, with the per-run tolerance of the smaller batch,
+    so their metrics change within the solver's tolerance.
+
+    Metrics are computed on the output grid of :meth:`Scenario.times` (every
+    2 ms over the first 0.5 s, then every ``dt``), the grid of
+    :func:`run_scenario`, so a run here and the same run there give the
+    same metrics to the solver's tolerance.
 
     The samples are all drawn up front from `seed` (``n * k`` floats), so the
     chunks carry no random state: serial, thread, process and dask runs give
@@ -447,8 +526,8 @@ def monte_carlo(
         )
     if workers is not None:
         workers = _check_count("workers", workers)
-    setup = _setup(scenario, controller, duration)
-    kwargs = setup["kwargs"]
+    setup = _setup(scenario, controller, duration, tail)
+    kwargs, tail = setup["kwargs"], setup["tail"]
     if model is None:
         model = SteeringParameters.paper() if setup["model"] is None else setup["model"]
 
@@ -460,9 +539,10 @@ def monte_carlo(
     _coefficients("the sampled coefficients", params, model)  # each run valid
 
     times = kwargs["T"]
-    index = np.unique(np.round(np.linspace(0, times.size - 1, grid)).astype(int))
+    index = _nearest(times, np.linspace(times[0], times[-1], grid))
     tasks = [
-        (kwargs, {f: v[i:i + chunk_size] for f, v in params.items()}, model, index, keep_psi)
+        (kwargs, {f: v[i:i + chunk_size] for f, v in params.items()}, model, index, keep_psi,
+         tail)
         for i in range(0, n, chunk_size)
     ]
     if workers is not None:
@@ -475,16 +555,20 @@ def monte_carlo(
 
     metrics = {key: np.concatenate([c["metrics"][key] for c in chunks]) for key in METRIC_KEYS}
     final = np.concatenate([c["final_error"] for c in chunks])
+    initial = np.concatenate([c["initial_error"] for c in chunks])
+    diverged = np.concatenate([c["diverged"] for c in chunks])
+    settled = np.isfinite(metrics["settling_time"]) | (initial == 0)
     converged = (
-        np.isfinite(metrics["settling_time"])
+        ~diverged
+        & settled
         & (final <= threshold)
         & (metrics["steady_state_error_max"] <= threshold)
     )
-    envelope = _envelope(chunks, times[index], keep_psi)
+    envelope = _envelope(chunks, times[index])
     psi = np.concatenate([c["psi"] for c in chunks]) if keep_psi else None
-    if keep_psi:
+    if keep_psi and not diverged.all():
         envelope["percentiles"] = dict(
-            zip(PERCENTILES, np.percentile(psi, PERCENTILES, axis=0), strict=True)
+            zip(PERCENTILES, np.percentile(psi[~diverged], PERCENTILES, axis=0), strict=True)
         )
 
     def worst(values):
@@ -501,19 +585,20 @@ def monte_carlo(
         "converged": int(converged.sum()),
         "fraction_converged": float(converged.mean()),
         "threshold": threshold,
+        "diverged": int(diverged.sum()),
         "worst_settling_time": worst(metrics["settling_time"]),
         "worst_steady_state_error": worst(metrics["steady_state_error_max"]),
     }
     settings = {
         "n": n, "box": box, "sampler": sampler, "seed": seed, "controller": kwargs["controller"],
         "scenario": setup["name"], "coefficients": list(coefficients),
-        "duration": float(times[-1]), "threshold": threshold, "chunk_size": chunk_size,
-        "psi_d": kwargs["psi_d"],
+        "duration": float(times[-1]), "dt": setup["dt"], "tail": tail, "threshold": threshold,
+        "chunk_size": chunk_size, "psi_d": kwargs["psi_d"],
     }
     return MonteCarloResult(
         coefficients=coefficients, factors=factors, params=params, metrics=metrics,
-        final_error=final, converged=converged, summary=summary, envelope=envelope,
-        psi=psi, settings=settings,
+        final_error=final, converged=converged, diverged=diverged, summary=summary,
+        envelope=envelope, psi=psi, settings=settings,
     )
 
 
@@ -523,6 +608,14 @@ def _check_count(name, value):
     if value < 1:
         raise ValueError(f"{name} must be >= 1, got {value!r}")
     return int(value)
+
+
+def _nearest(times, targets):
+    """Indices of the distinct samples of `times` nearest to each of `targets`."""
+    right = np.clip(np.searchsorted(times, targets), 1, times.size - 1)
+    left = right - 1
+    index = np.where(targets - times[left] <= times[right] - targets, left, right)
+    return np.unique(index)
 
 
 def _ignore_interrupt():
@@ -541,7 +634,7 @@ def _collect(executor, tasks, n, progress):
     try:
         for chunk in results:
             chunks.append(chunk)
-            done += chunk["count"]
+            done += chunk["runs"]
             if progress is not None:
                 progress(done, n)
     except BaseException:
@@ -552,17 +645,26 @@ def _collect(executor, tasks, n, progress):
     return chunks
 
 
-def _envelope(chunks, time, keep):
-    """Min, max, mean and std over runs, merged exactly chunk by chunk (Chan et al.)."""
+def _envelope(chunks, time):
+    """Min, max, mean and std over the runs that did not diverge, merged chunk by chunk.
+
+    The mean and the sum of squared deviations are merged exactly (Chan et al.);
+    with no run left every statistic is ``nan``.
+    """
     count, mean, m2 = 0, np.zeros(time.size), np.zeros(time.size)
     low, high = np.full(time.size, np.inf), np.full(time.size, -np.inf)
     for c in chunks:
+        if not c["count"]:
+            continue
         total = count + c["count"]
         delta = c["mean"] - mean
         mean = mean + delta * c["count"] / total
         m2 = m2 + c["m2"] + delta**2 * count * c["count"] / total
         count = total
         low, high = np.minimum(low, c["min"]), np.maximum(high, c["max"])
+    if not count:
+        nan = np.full(time.size, np.nan)
+        return {"time": time, "min": nan, "max": nan, "mean": nan, "std": nan}
     return {"time": time, "min": low, "max": high, "mean": mean, "std": np.sqrt(m2 / count)}
 
 
@@ -667,10 +769,10 @@ _PANELS = (
 def _prefixed(values, unit):
     """Scale `values` by an SI prefix so that the largest is in [1, 1000)."""
     largest = np.max(np.abs(values)) if values.size else 0.0
-    for factor, prefix in ((1.0, ""), (1e3, "m"), (1e6, "µ"), (1e9, "n")):
-        if largest * factor >= 1.0 or prefix == "n" or unit == "%":
+    for factor, prefix in ((1.0, ""), (1e3, "m"), (1e6, "µ")):
+        if largest * factor >= 1.0 or unit == "%":
             return values * factor, f"{prefix}{unit}"
-    return values, unit  # pragma: no cover
+    return values * 1e9, f"n{unit}"
 
 
 def plot_histograms(result, bins=30):

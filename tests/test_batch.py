@@ -198,3 +198,16 @@ def test_rejects_bad_times():
         simulate_batch([0.0, 0.2, 0.1])
     with pytest.raises(ValueError, match="T must be a positive final time"):
         simulate_batch(-1.0)
+
+
+def test_cosine_disturbance_defaults_to_one_rad_per_second():
+    # d_amplitude alone is the paper's eq. (20), 2 cos t, not a constant 2 N m:
+    # from rest on the nominal plant, e1 = D / (J (s + beta/eps)(s + a1)), so
+    # after the transient (exp(-t)) its amplitude is 2 / (J |j + 40| |j + 1|).
+    T = np.linspace(0.0, 20.0, 2001)
+    res = simulate_batch(T, x0=[0.0, 0.0, 0.0], d_amplitude=2.0)
+    amplitude = 2.0 / (J * abs(1j + 40.0) * abs(1j + 1.0))
+    late = T >= 20.0 - 2 * np.pi
+    np.testing.assert_allclose(np.abs(res.e1[0, late]).max(), amplitude, rtol=1e-4)
+    # and the steady error of a constant 2 N m would be eps d / (a1 beta J), larger.
+    assert 0.5 * 2.0 / (20.0 * J) > 1.4 * amplitude

@@ -2,6 +2,7 @@
 
 import concurrent.futures
 import csv
+import dataclasses
 import io
 import json
 
@@ -9,19 +10,27 @@ import numpy as np
 import pytest
 
 from auv_control import (
+    SimulationError,
     SteeringParameters,
+    _batch,
     _cli,
     _cmd_montecarlo,
+    _montecarlo,
+    _scenarios,
     closed_loop,
+    get_scenario,
     response_metrics,
+    run_scenario,
     simulate,
     smc_controller,
     steering_plant,
     yaw_inertia,
 )
 from auv_control._montecarlo import (
+    DEFAULT_SETUP,
     UNCERTAIN,
     MonteCarloResult,
+    _prefixed,
     _sample_factors,
     monte_carlo,
     plot_envelope,
@@ -29,7 +38,8 @@ from auv_control._montecarlo import (
 )
 
 P = SteeringParameters.paper()
-SHORT = {"duration": 6.0}  # > the 5 s steady-state window; keeps tests quick
+#: A short study (keeps tests quick): duration >= 2 * tail.
+SHORT = {"duration": 6.0, "tail": 3.0}
 
 
 @pytest.fixture(scope="module")
@@ -68,21 +78,21 @@ def test_lhs_has_one_sample_per_stratum():
 
 def test_monte_carlo_corners_default_is_every_corner():
     mc = monte_carlo(None, sampler="corners", coefficients=("N_r", "I_z", "Y_v"),
-                     seed=0, scenario=SHORT)
+                     seed=0, **SHORT)
     assert mc.n_runs == 8 and mc.factors.shape == (8, 3)
     np.testing.assert_allclose(mc.params["N_r"] / P.N_r, mc.factors[:, 0], rtol=1e-15)
     np.testing.assert_array_equal(mc.params["m"], P.m)  # not uncertain here
 
 
 def test_same_seed_same_runs_other_seed_other_runs():
-    a = monte_carlo(12, seed=5, scenario=SHORT)
-    b = monte_carlo(12, seed=5, scenario=SHORT)
-    c = monte_carlo(12, seed=6, scenario=SHORT)
+    a = monte_carlo(12, seed=5, **SHORT)
+    b = monte_carlo(12, seed=5, **SHORT)
+    c = monte_carlo(12, seed=6, **SHORT)
     np.testing.assert_array_equal(a.factors, b.factors)
     for key in a.metrics:
         np.testing.assert_array_equal(a.metrics[key], b.metrics[key])
     assert not np.allclose(a.factors, c.factors)
-    assert monte_carlo(2, scenario=SHORT).settings["seed"] >= 0  # fresh entropy, recorded
+    assert monte_carlo(2, **SHORT).settings["seed"] >= 0  # fresh entropy, recorded
 
 
 # --- the study --------------------------------------------------------------
@@ -102,10 +112,12 @@ def test_worst_case_is_reported_with_its_parameters_and_reproduces(study):
     i = worst["run"]
     assert worst["value"] == np.max(study.metrics["settling_time"])
     assert worst["factors"] == {c: study.factors[i, j] for j, c in enumerate(UNCERTAIN)}
-    # Re-run the reported worst plant through the python-control loop.
+    # Re-run the reported worst plant through the python-control loop, on the
+    # study's output grid (metrics are interpolated between samples).
     plant = SteeringParameters(**worst["params"])
     loop = closed_loop(steering_plant(plant), smc_controller())
-    resp = simulate(loop, np.linspace(0.0, 20.0, 2001), x0=[0, 0, 1.0])
+    times = _scenarios.Scenario("grid", duration=20.0, dt=study.settings["dt"]).times()
+    resp = simulate(loop, times, x0=[0, 0, 1.0])
     again = response_metrics(resp, eps=0.5)
     assert again["settling_time"] == pytest.approx(worst["value"], abs=1e-4)
     ss = study.summary["worst_steady_state_error"]
@@ -134,7 +146,7 @@ def test_envelope_merged_over_chunks_equals_the_direct_statistics(study):
 
 
 def test_without_kept_headings_the_envelope_has_no_percentiles():
-    mc = monte_carlo(6, seed=0, scenario=SHORT, keep_psi=False, chunk_size=4)
+    mc = monte_carlo(6, seed=0, **SHORT, keep_psi=False, chunk_size=4)
     assert mc.psi is None and "percentiles" not in mc.envelope
     assert plot_envelope(mc).axes[0].get_legend() is not None
 
@@ -165,8 +177,125 @@ def test_plots_have_units_and_legends(study):
 
 def test_progress_is_reported_per_chunk():
     calls = []
-    monte_carlo(7, seed=0, scenario=SHORT, chunk_size=3, progress=lambda *a: calls.append(a))
+    monte_carlo(7, seed=0, **SHORT, chunk_size=3, progress=lambda *a: calls.append(a))
     assert calls == [(3, 7), (6, 7), (7, 7)]
+
+
+# --- review findings -------------------------------------------------------
+
+J = yaw_inertia(P.as_dict())  # the nominal model's yaw inertia, 8.35 kg m^2
+
+
+def test_a_run_from_rest_with_a_small_offset_has_converged():
+    # Disturbance rejection from rest: e1(0) = 0, so the 2 % band is 0 and no
+    # settling time exists; the offset eps d / (a1 beta J) = 0.005988 rad is
+    # below the 0.01 rad threshold, so every run has converged.
+    mc = monte_carlo(6, seed=2, scenario={"x0": (0.0, 0.0, 0.0), "d": 2.0}, duration=10.0)
+    offset = 0.5 * 2.0 / (1.0 * 20.0 * J)
+    np.testing.assert_allclose(mc.final_error, offset, rtol=1e-3)
+    assert np.all(np.isnan(mc.metrics["settling_time"]))
+    assert mc.converged.all() and mc.summary["fraction_converged"] == 1.0
+    # A larger disturbance leaves an offset above the threshold: not converged.
+    mc = monte_carlo(2, seed=2, scenario={"x0": (0.0, 0.0, 0.0), "d": 4.0}, duration=10.0)
+    assert 2 * offset > 0.01 and not mc.converged.any()
+
+
+def test_the_steady_state_window_is_the_tail_argument():
+    # 6 s with a 1 s window [5, 6] s: the error exp(-t) has dropped below
+    # 0.01 rad by t = ln(100) = 4.6 s, so the nominal plant converges (the old
+    # fixed 5 s window [1, 6] s took in the transient and said 0 %).
+    mc = monte_carlo(3, box=1e-9, seed=0, duration=6.0, tail=1.0)
+    assert mc.summary["fraction_converged"] == 1.0 and mc.settings["tail"] == 1.0
+    assert np.all(mc.metrics["steady_state_error_max"] < np.exp(-(5.0 - 0.1)))
+    # The same run, window [3, 6] s: max |e1| there is about e1(3) > 0.01.
+    mc = monte_carlo(3, box=1e-9, seed=0, duration=6.0, tail=3.0)
+    assert not mc.converged.any()
+    assert np.all(mc.metrics["steady_state_error_max"] > np.exp(-3.0))
+
+
+def test_partial_gains_keep_the_other_defaults():
+    # a1 = 2 with the default beta = 20, eps = 0.5: the offset eps d / (a1 beta J).
+    mc = monte_carlo(2, seed=0, scenario={"gains": {"a1": 2.0}, "d": 2.0}, duration=10.0)
+    np.testing.assert_allclose(mc.final_error, 0.5 * 2.0 / (2.0 * 20.0 * J), rtol=1e-3)
+
+
+def test_a_cosine_disturbance_defaults_to_one_rad_per_second():
+    assert DEFAULT_SETUP["d_frequency"] == 1.0
+    # From rest on the nominal plant the error is d_A cos t filtered by
+    # 1 / (J (s + beta/eps)(s + a1)): amplitude 2 / (J |j + 40| |j + 1|).
+    amplitude = 2.0 / (J * abs(1j + 40.0) * abs(1j + 1.0))
+    mc = monte_carlo(2, box=1e-9, seed=0, scenario={"x0": (0.0, 0.0, 0.0), "d_amplitude": 2.0},
+                     duration=20.0, tail=7.0)  # the window holds a whole period 2 pi
+    np.testing.assert_allclose(mc.metrics["steady_state_error_max"], amplitude, rtol=1e-3)
+
+
+def test_metrics_equal_those_of_the_reproduction_run():
+    scenario = dataclasses.replace(get_scenario("nominal-smc"), duration=10.0)
+    reference = response_metrics(run_scenario(scenario))
+    mc = monte_carlo(1, box=1e-12, seed=0, scenario=scenario)
+    assert mc.settings["dt"] == scenario.dt and mc.settings["duration"] == 10.0
+    for key, value in reference.items():
+        # Same grid, same solver and tolerances: equal to far below rtol = 1e-7.
+        np.testing.assert_allclose(mc.metrics[key][0], value, rtol=1e-8, atol=1e-12,
+                                   err_msg=key)
+    # The peak moment is at the reaching phase, resolved by the 2 ms start grid:
+    # close to the saturated value J beta = 167 N m plus the cancelled damping.
+    assert reference["peak_moment"] > J * 20.0
+
+
+def test_constants_are_defined_once():
+    assert _montecarlo.UNCERTAIN is _scenarios.UNCERTAIN
+    assert _montecarlo.CONTROLLERS is _batch.CONTROLLERS
+    assert _cmd_montecarlo.CONTROLLERS is _batch.CONTROLLERS
+
+
+def test_si_prefix_down_to_nano():
+    values, unit = _prefixed(np.array([2e-10, 5e-10]), "rad")
+    assert unit == "nrad"
+    np.testing.assert_allclose(values, [0.2, 0.5])
+    assert _prefixed(np.array([2e-5]), "rad")[1] == "µrad"
+    assert _prefixed(np.array([0.02]), "%")[1] == "%"
+
+
+def test_diverging_runs_are_marked_and_the_study_goes_on():
+    # The law with only the sign mended diverges (at about 0.08 s) in every run.
+    mc = monte_carlo(2, seed=0, scenario={"law": "sign-fixed"}, duration=10.0)
+    assert mc.diverged.all() and not mc.converged.any() and mc.summary["diverged"] == 2
+    assert np.all(np.isnan(mc.final_error))
+    assert all(np.all(np.isnan(v)) for v in mc.metrics.values())
+    assert np.all(np.isnan(mc.envelope["mean"])) and "percentiles" not in mc.envelope
+
+
+def test_one_diverging_run_leaves_the_rest_of_its_chunk(monkeypatch):
+    # Make the runs with the heaviest vehicles "diverge" and check the bookkeeping.
+    real = _montecarlo.simulate_batch
+    calls = []
+
+    def flaky(*args, params, **kwargs):
+        calls.append(len(params["m"]))
+        if np.any(params["m"] > 1.1 * P.m):
+            raise SimulationError("diverged", 0.1, {"psi": 1e9})
+        return real(*args, params=params, **kwargs)
+
+    monkeypatch.setattr(_montecarlo, "simulate_batch", flaky)
+    mc = monte_carlo(10, seed=4, **SHORT, chunk_size=5)
+    heavy = mc.params["m"] > 1.1 * P.m
+    assert 0 < heavy.sum() < 10
+    np.testing.assert_array_equal(mc.diverged, heavy)
+    assert mc.summary["diverged"] == heavy.sum()
+    assert np.all(np.isnan(mc.metrics["settling_time"][heavy]))
+    assert not mc.converged[heavy].any()
+    # The others have their metrics, each as if simulated on its own chunk.
+    monkeypatch.setattr(_montecarlo, "simulate_batch", real)
+    clean = monte_carlo(10, seed=4, **SHORT, chunk_size=1)
+    np.testing.assert_allclose(mc.metrics["settling_time"][~heavy],
+                               clean.metrics["settling_time"][~heavy], rtol=1e-6)
+    np.testing.assert_allclose(mc.final_error[~heavy], clean.final_error[~heavy], rtol=1e-4)
+    # The envelope covers the runs that did not diverge.
+    np.testing.assert_array_equal(mc.envelope["max"], np.max(mc.psi[~heavy], axis=0))
+    assert mc.summary["worst_settling_time"]["run"] in np.flatnonzero(heavy)
+    rows = list(csv.DictReader(io.StringIO(mc.to_csv())))
+    assert [int(r["diverged"]) for r in rows] == heavy.astype(int).tolist()
 
 
 # --- executors --------------------------------------------------------------
@@ -236,7 +365,20 @@ def test_dask_distributed_executor_gives_the_serial_results(serial):
         ((4,), {"coefficients": ("N_rr",)}, ValueError, "did you mean 'N_r'"),
         ((4,), {"coefficients": ("N_r", "N_r")}, ValueError, "has a name twice"),
         ((4,), {"model": {}}, TypeError, "model must be a SteeringParameters"),
-        ((4,), {"duration": 5.0}, ValueError, "duration must exceed the 5 s"),
+        ((4,), {"duration": 5.0}, ValueError,
+         r"duration must be at least twice tail .*duration = 5.0 s, tail = 5.0 s"),
+        ((4,), {"duration": 8.0, "tail": 4.5}, ValueError,
+         r"duration must be at least twice tail .*duration = 8.0 s, tail = 4.5 s"),
+        ((4,), {"tail": 0.0}, ValueError, "tail must be > 0"),
+        ((4,), {"tail": "5"}, TypeError, "tail must be a real number"),
+        ((4,), {"scenario": {"gains": {"betta": 1.0}}}, ValueError,
+         r"scenario\['gains'\] has unknown name 'betta' \(did you mean 'beta'\?\)"),
+        ((4,), {"scenario": {"gains": {"beta": 0.0}}}, ValueError, "beta must be > 0"),
+        ((4,), {"scenario": {"gains": 2.0}}, TypeError, r"scenario\['gains'\] must be a dict"),
+        ((4,), {"scenario": {"a2": -1.0, "controller": "ismc"}}, ValueError,
+         "a2 must be >= 0"),
+        ((4,), {"scenario": {"dt": 0.0}}, ValueError, "dt must be > 0"),
+        ((4,), {"scenario": {"name": 3}}, TypeError, r"scenario\['name'\] must be a non-empty"),
         ((4,), {"duration": -1.0}, ValueError, "duration must be > 0"),
         ((4,), {"threshold": 0.0}, ValueError, "threshold must be > 0"),
         ((4,), {"chunk_size": 0}, ValueError, "chunk_size must be >= 1"),
@@ -329,7 +471,7 @@ def test_cli_bad_choices_exit_2(cli, capsys, argv):
 
 
 def test_result_type():
-    assert isinstance(monte_carlo(1, seed=0, scenario=SHORT), MonteCarloResult)
+    assert isinstance(monte_carlo(1, seed=0, **SHORT), MonteCarloResult)
 
 
 def test_named_scenario_sets_the_disturbance_and_controller(cli, tmp_path, capsys):
