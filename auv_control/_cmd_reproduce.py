@@ -1,8 +1,9 @@
 """``auv-control reproduce``: the paper's simulation study, figures, metrics and report."""
 
 import os
+import textwrap
 
-from ._reproduce import DEFAULT_OUT, FORMATS, reproduce
+from ._reproduce import DEFAULT_OUT, FORMATS, TABLE_WIDTH, reproduce
 
 __all__: list[str] = []
 
@@ -68,9 +69,8 @@ def run(args):
         args.out, fmt=args.fmt, scenarios=args.scenarios, force=args.force, jobs=args.jobs
     )
     print(result.table())
-    print(
-        f"wrote {len(result.files)} files to {result.out} in {result.elapsed:.1f} s: "
-        + ", ".join(p.name for p in result.files)
-    )
+    print(f"wrote {len(result.files)} files to {result.out} in {result.elapsed:.1f} s:")
+    print(textwrap.fill(", ".join(p.name for p in result.files), width=TABLE_WIDTH,
+                        initial_indent="  ", subsequent_indent="  ", break_on_hyphens=False))
     print(f"read {result.report}")
     return 0

@@ -81,6 +81,13 @@ class FigureSpec:
     zoom_from : float, optional
         Start [s] of the time window that sets the zoom panel's limits
         (default 5).
+    labels : tuple of (str, str), optional
+        Legend labels by scenario name that replace the package's default
+        ones in this figure only (default none).
+    symlog : tuple of (str, float), optional
+        Panels drawn on a symmetric-log y axis, with the half-width of the
+        linear region around zero in the panel's unit (``(('tau', 200.0),)``:
+        linear within +-200 N·m); default none.
 
     Examples
     --------
@@ -97,6 +104,8 @@ class FigureSpec:
     panels: tuple
     claim: str
     zoom_from: float = 5.0
+    labels: tuple = ()
+    symlog: tuple = ()
 
 
 FIGURES = {
@@ -105,13 +114,13 @@ FIGURES = {
         FigureSpec(
             "fig2", "Fig. 2", "Yaw angle and control input, nominal plant",
             ("nominal-smc", "nominal-ismc"), ("psi", "tau"),
-            "The law stabilises the yaw at ψd in finite time; the control input goes "
-            "to zero when the yaw reaches ψd.",
+            "The law stabilises the yaw at ψ_d in finite time; the control input goes "
+            "to zero when the yaw reaches ψ_d.",
         ),
         FigureSpec(
             "fig3", "Fig. 3", "Tracking error of yaw, nominal plant",
             ("nominal-smc", "nominal-ismc"), ("e1", "s"),
-            "The tracking error e1 = ψ − ψd goes to zero.",
+            "The tracking error e1 = ψ − ψ_d goes to zero.",
         ),
         FigureSpec(
             "fig4", "Fig. 4", "Yaw angle and yaw-rate error, perturbed plant",
@@ -122,13 +131,13 @@ FIGURES = {
         FigureSpec(
             "fig5", "Fig. 5", "Yaw angle with the constant disturbance d₁ = 2 N·m",
             ("constant-smc", "constant-ismc"), ("psi", "e1-zoom"),
-            "The ISMC rejects the constant disturbance and stabilises the AUV at ψd.",
+            "The ISMC rejects the constant disturbance and stabilises the AUV at ψ_d.",
             zoom_from=15.0,
         ),
         FigureSpec(
             "fig6", "Fig. 6", "Yaw angle with the sinusoidal disturbance d₁ = 2 cos t N·m",
             ("cosine-smc", "cosine-ismc"), ("psi", "e1-zoom"),
-            "The ISMC compensates the sinusoidal disturbance and stabilises the AUV at ψd.",
+            "The ISMC compensates the sinusoidal disturbance and stabilises the AUV at ψ_d.",
             zoom_from=15.0,
         ),
         FigureSpec(
@@ -143,6 +152,8 @@ FIGURES = {
             ("nominal-smc", "printed-law"), ("psi", "tau"),
             "Not a figure of the paper: the paper gives eq. (14) (and (22) for the ISMC) "
             "as the law behind its Fig. 2-7.",
+            labels=(("nominal-smc", "corrected law"), ("printed-law", "law (14) as printed")),
+            symlog=(("tau", 200.0),),  # the printed law's +-3600 N·m spike, 167 N·m reaching
         ),
     )
 }
@@ -200,7 +211,7 @@ def _reference(resp):
 
 
 def plot_responses(responses, panels=("psi", "tau"), *, title=None, bounds=None,
-                   zoom_from=5.0, figsize=None):
+                   zoom_from=5.0, figsize=None, symlog=None):
     r"""Draw closed-loop responses as stacked panels over a shared time axis.
 
     Parameters
@@ -228,19 +239,27 @@ def plot_responses(responses, panels=("psi", "tau"), *, title=None, bounds=None,
     figsize : tuple of float, optional
         Width and height [inch]; default 10.5 wide (legends sit to the right of
         the panels), 2.4 per panel high.
+    symlog : Mapping, optional
+        ``panel -> linthresh``: panels drawn on a symmetric-log y axis, linear
+        within ``+-linthresh`` (in the panel's unit, > 0) and logarithmic
+        beyond; default none (every axis linear).
 
     Returns
     -------
     matplotlib.figure.Figure
+        Each panel's legend lists only the entries not already in a legend
+        above it (none if there are none); closed-form lines are labelled in
+        their own colour and style.
 
     Raises
     ------
     TypeError
         If `responses` is not a non-empty mapping of str to
-        ``TimeResponseData``, or `panels` is a str.
+        ``TimeResponseData``, `panels` is a str, or `symlog` is not a mapping.
     ValueError
         If a panel name is unknown, a response lacks a signal a panel needs,
-        or a label in `bounds` is not in `responses`.
+        a label in `bounds` is not in `responses`, or a `symlog` panel is not
+        drawn or its threshold is not > 0.
 
     Examples
     --------
@@ -264,6 +283,7 @@ def plot_responses(responses, panels=("psi", "tau"), *, title=None, bounds=None,
             f"in responses ({', '.join(responses)})"
         )
     zoom_from = check_real("zoom_from", zoom_from, nonnegative=True)
+    symlog = _check_symlog(symlog, panels)
     if figsize is None:
         figsize = (10.5, 0.6 + 2.4 * len(panels))
 
@@ -272,8 +292,14 @@ def plot_responses(responses, panels=("psi", "tau"), *, title=None, bounds=None,
             len(panels), 1, sharex=True, figsize=figsize, squeeze=False, layout="constrained"
         )
         axes = axes[:, 0]
+        shown = set()  # legend labels already in a panel above
         for ax, panel in zip(axes, panels, strict=True):
-            _draw_panel(ax, panel, responses, bounds, zoom_from)
+            _draw_panel(ax, panel, responses, bounds, zoom_from, shown)
+            if panel in symlog:
+                ax.set_yscale("symlog", linthresh=symlog[panel])
+                unit = PANELS[panel][1].rsplit("[", 1)[-1].rstrip("]")
+                ax.set_title(f"symmetric-log axis: linear within ±{symlog[panel]:g} {unit}",
+                             fontsize=10)
         axes[-1].set_xlabel("time t [s]")
         end = max(float(resp.time[-1]) for resp in responses.values())
         axes[-1].set_xlim(0.0, end)
@@ -282,10 +308,26 @@ def plot_responses(responses, panels=("psi", "tau"), *, title=None, bounds=None,
     return fig
 
 
-def _draw_panel(ax, panel, responses, bounds, zoom_from):
+def _check_symlog(symlog, panels):
+    if symlog is None:
+        return {}
+    if not isinstance(symlog, Mapping):
+        raise TypeError(
+            f"symlog must be a mapping of panel -> linthresh, got {type(symlog).__name__}"
+        )
+    for panel, linthresh in symlog.items():
+        if panel not in panels:
+            raise ValueError(
+                f"symlog has panel {panel!r}{suggest(panel, panels)} that is not drawn "
+                f"({', '.join(panels)})"
+            )
+        check_real(f"symlog[{panel!r}]", linthresh, positive=True)
+    return {panel: float(linthresh) for panel, linthresh in symlog.items()}
+
+
+def _draw_panel(ax, panel, responses, bounds, zoom_from, shown):
     name, ylabel, scale = PANELS[panel]
     window_values = []
-    drawn = set()
     for i, (label, resp) in enumerate(responses.items()):
         colour = COLOURS[i % len(COLOURS)]
         values = scale(_signal(resp, name, label))
@@ -299,34 +341,34 @@ def _draw_panel(ax, panel, responses, bounds, zoom_from):
         offset, amplitude = (float(np.degrees(b)) for b in bounds[label])
         window_values.append(np.array([offset - amplitude, offset + amplitude]))
         if offset != 0.0:
-            ax.axhline(offset, color=colour, linestyle=(0, (5, 3)), linewidth=1.1)
-            drawn.add("offset")
+            ax.axhline(offset, color=colour, linestyle=(0, (5, 3)), linewidth=1.1,
+                       label=f"{label}: closed-form offset")
         if amplitude > 0.0:
             for sign in (1.0, -1.0):
                 ax.axhline(offset + sign * amplitude, color=colour, linestyle=":",
-                           linewidth=1.4)
-            drawn.add("bound")
+                           linewidth=1.4,
+                           label=f"{label}: closed-form ±amplitude" if sign > 0 else None)
     first = next(iter(responses.values()))
     if panel == "psi":
         ax.plot(first.time, np.degrees(_reference(first)), color="black", linestyle=":",
-                linewidth=1.4, label="reference ψd")
+                linewidth=1.4, label=r"reference $\psi_d$")
     else:
         ax.axhline(0.0, color="black", linestyle=":", linewidth=1.0)
-    handles, labels = ax.get_legend_handles_labels()
-    if "offset" in drawn:
-        handles.append(plt.Line2D([], [], color="grey", linestyle=(0, (5, 3)), linewidth=1.1))
-        labels.append("closed-form offset")
-    if "bound" in drawn:
-        handles.append(plt.Line2D([], [], color="grey", linestyle=":", linewidth=1.4))
-        labels.append("closed-form amplitude")
+    handles, labels = [], []
+    for handle, text in zip(*ax.get_legend_handles_labels(), strict=True):
+        if text not in shown:
+            handles.append(handle)
+            labels.append(text)
+    shown.update(labels)
     if panel == "e1-zoom" and window_values:
         values = np.concatenate([np.ravel(v) for v in window_values])
         top = max(float(np.max(np.abs(values))) if values.size else 0.0, 1e-6)
         ax.set_ylim(-1.4 * top, 1.4 * top)
         ax.set_title(f"zoom: limits set by t ≥ {zoom_from:g} s", fontsize=10)
     ax.set_ylabel(ylabel)
-    ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.01, 1.0),
-              framealpha=0.9, borderaxespad=0.0)
+    if handles:
+        ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                  framealpha=0.9, borderaxespad=0.0)
 
 
 def paper_figure(key, responses=None, *, run_missing=True):
@@ -347,7 +389,8 @@ def paper_figure(key, responses=None, *, run_missing=True):
     Returns
     -------
     matplotlib.figure.Figure
-        Titled ``'<paper figure>: <title>'``; on the zoom panels the closed
+        Titled ``'<paper figure>: <title>'`` (``'Errata: ...'`` for the
+        errata figure); on the zoom panels the closed
         forms of :func:`predicted_error` are drawn for the scenarios they
         hold for (nominal plant, corrected law).
 
@@ -387,15 +430,17 @@ def paper_figure(key, responses=None, *, run_missing=True):
             f"({', '.join(spec.scenarios)}) and run_missing is False"
         )
     runs, bounds = {}, {}
+    own = dict(spec.labels)
     for name in names:
-        label = LABELS.get(name, name)
+        label = own.get(name, LABELS.get(name, name))
         scenario = get_scenario(name)
         runs[label] = given[name] if name in given else run_scenario(scenario)
         if "e1-zoom" in spec.panels and not scenario.perturbation and (
             scenario.law == "corrected"
         ):
             bounds[label] = predicted_error(scenario)
+    heading = spec.paper_figure[:1].upper() + spec.paper_figure[1:]
     return plot_responses(
-        runs, spec.panels, title=f"{spec.paper_figure}: {spec.title}", bounds=bounds,
-        zoom_from=spec.zoom_from,
+        runs, spec.panels, title=f"{heading}: {spec.title}", bounds=bounds,
+        zoom_from=spec.zoom_from, symlog=dict(spec.symlog),
     )

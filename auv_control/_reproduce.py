@@ -2,10 +2,13 @@
 
 import csv
 import dataclasses
+import decimal
 import io
 import math
 import multiprocessing
+import numbers
 import os
+import textwrap
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -14,10 +17,19 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from . import __version__
-from ._metrics import METRIC_KEYS, METRIC_UNITS, response_metrics
+from ._metrics import METRIC_KEYS, METRIC_UNITS, SETTLING_BAND, response_metrics
 from ._output import OutputDir
+from ._parameters import SteeringParameters
 from ._plotting import FIGURES, paper_figure
-from ._scenarios import get_scenario, predicted_error, run_scenario, scenarios, worst_box_corner
+from ._scenarios import (
+    UNCERTAIN,
+    get_scenario,
+    predicted_error,
+    run_scenario,
+    scenarios,
+    worst_box_corner,
+)
+from ._simulation import DEFAULT_SOLVER
 from ._validation import check_choice
 
 __all__ = ["reproduce", "ReproduceResult"]
@@ -80,13 +92,17 @@ class ReproduceResult:
         return (*self.figures.values(), self.metrics_csv, self.report)
 
     def table(self):
-        """The metrics as a plain-text table, one row per scenario.
+        """The metrics as a plain-text table, one row per scenario, at most 100 columns wide.
 
         Returns
         -------
         str
-            Aligned columns: scenario, controller, then each metric with
-            its unit; numbers to 4 significant digits.
+            Aligned columns: scenario, controller (``ctrl``), then each metric
+            under a short name with its unit on a second header line; numbers
+            to 4 significant digits (3 in exponent notation), overshoots below
+            :data:`OVERSHOOT_FLOOR` printed as 0. Below the table, a key maps
+            each short name to its column of ``metrics.csv`` (which keeps the
+            raw values).
 
         Examples
         --------
@@ -95,30 +111,95 @@ class ReproduceResult:
         >>> r = ReproduceResult(Path("o"), {}, Path("o/m.csv"), Path("o/r.md"),
         ...                     {"x": {"settling_time": 3.912}}, {"x": "smc"}, 1.0)
         >>> print(r.table())
-        scenario  controller  settling_time [s]
-        x         smc                     3.912
+        scenario  ctrl  settle
+                           [s]
+        x         smc    3.912
+        settle = settling_time [s]
         """
         keys = [k for k in METRIC_KEYS if any(k in m for m in self.metrics.values())]
-        header = ["scenario", "controller"] + [f"{k} [{METRIC_UNITS[k]}]" for k in keys]
+        header = ["scenario", "ctrl"] + [SHORT_NAMES[k][0] for k in keys]
+        units = ["", ""] + [SHORT_NAMES[k][1] for k in keys]
         rows = [
-            [name, self.controllers[name]] + [_number(m[k]) for k in keys]
+            [name, self.controllers[name]] + [_cell(_shown(k, m[k])) for k in keys]
             for name, m in self.metrics.items()
         ]
-        widths = [max(len(str(c)) for c in column) for column in zip(header, *rows, strict=True)]
+        table = [header, units, *rows]
+        widths = [max(len(str(c)) for c in column) for column in zip(*table, strict=True)]
         lines = []
-        for row in [header, *rows]:
+        for row in table:
             cells = [
                 f"{c:<{w}}" if i < 2 else f"{c:>{w}}"
                 for i, (c, w) in enumerate(zip(row, widths, strict=True))
             ]
             lines.append("  ".join(cells).rstrip())
+        key = "; ".join(
+            f"{SHORT_NAMES[k][0]} = {k} [{METRIC_UNITS[k]}]" for k in keys
+        )
+        lines += textwrap.wrap(key, width=TABLE_WIDTH, break_on_hyphens=False)
+        if "overshoot" in keys:
+            lines.append(f"overshoots below {OVERSHOOT_FLOOR:g} (integration noise) are shown "
+                         "as 0; metrics.csv keeps the raw values")
         return "\n".join(lines)
+
+
+#: Widest line of :meth:`ReproduceResult.table` [characters].
+TABLE_WIDTH = 100
+
+#: Short column name and unit of each metric in the printed table.
+SHORT_NAMES = {
+    "settling_time": ("settle", "[s]"),
+    "overshoot": ("overshoot", "[1]"),
+    "steady_state_error_mean": ("|e1|mean", "[rad]"),
+    "steady_state_error_max": ("|e1|max", "[rad]"),
+    "reaching_time": ("reach", "[s]"),
+    "peak_moment": ("|tau|max", "[N·m]"),
+    "control_energy": ("energy", "[N²m²s]"),
+    "chattering": ("chatter", "[N·m/s]"),
+}
+
+#: Overshoots (fractions of |e1(0)|) below this are integration noise: the
+#: report and the printed table show them as 0; metrics.csv keeps them.
+OVERSHOOT_FLOOR = 1e-6
+
+#: A run "holds psi_d with zero error" if max |e1| over the last TAIL seconds
+#: is at most this fraction of |e1(0)| (1 mrad for psi(0) = 1 rad): 20 times
+#: below the smallest error a disturbance leaves in the study (4.2 mrad).
+ZERO_ERROR = 1e-3
+
+#: "The moment decays to zero": |tau(end)| at most this fraction of the peak.
+ZERO_MOMENT = 1e-3
+
+#: Length [s] of the final window of the steady-state metrics.
+TAIL = 5.0
 
 
 def _number(value, digits=4):
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return "nan"
     return f"{value:.{digits}g}"
+
+
+def _upper(value, digits=4):
+    """`value` rounded up (towards +inf) to `digits` significant digits: a true bound."""
+    if value is None or math.isnan(value):
+        return "nan"
+    if value == 0 or math.isinf(value):
+        return _number(value, digits)
+    exact = decimal.Decimal(value)  # the float's exact binary value
+    quantum = decimal.Decimal(1).scaleb(exact.adjusted() - digits + 1)
+    return _number(float(exact.quantize(quantum, rounding=decimal.ROUND_CEILING)), digits)
+
+
+def _cell(value):
+    text = _number(value)
+    return _number(value, 3) if "e" in text else text
+
+
+def _shown(key, value):
+    """A metric as the report prints it: overshoot noise below the floor is 0."""
+    if key == "overshoot" and value < OVERSHOOT_FLOOR:
+        return 0.0
+    return value
 
 
 def _check_selection(selection):
@@ -139,9 +220,11 @@ def _check_selection(selection):
 
 
 def _check_jobs(jobs):
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+    if isinstance(jobs, bool) or not isinstance(jobs, numbers.Integral):
+        raise TypeError(f"jobs must be a positive int (processes), got {jobs!r}")
+    if jobs < 1:
         raise ValueError(f"jobs must be a positive int (processes), got {jobs!r}")
-    return jobs
+    return int(jobs)
 
 
 def _run_all(items, jobs):
@@ -163,15 +246,20 @@ def _metrics_csv(metrics, controllers):
     return buffer.getvalue()
 
 
+def _overshoot(m):
+    return f"{_number(100 * _shown('overshoot', m['overshoot']), 3)} %"
+
+
 def _scenario_line(name, m, resp):
     scenario = get_scenario(name)
     settled = (
-        f"settles (2 %) at {_number(m['settling_time'])} s"
-        if not math.isnan(m["settling_time"]) else "never settles in the 2 % band"
+        f"settles ({_number(100 * SETTLING_BAND)} %) at {_number(m['settling_time'])} s"
+        if not math.isnan(m["settling_time"])
+        else f"never settles in the {_number(100 * SETTLING_BAND)} % band"
     )
     text = (
         f"`{name}` ({scenario.controller.upper()}): {settled}, overshoot "
-        f"{_number(100 * m['overshoot'], 3)} %, max |e1| over the last 5 s "
+        f"{_overshoot(m)}, max |e1| over the last {_number(TAIL)} s "
         f"{_number(m['steady_state_error_max'])} rad, peak |tau| "
         f"{_number(m['peak_moment'])} N·m, psi(end) = {_number(float(resp.outputs['psi'][-1]))}"
         " rad"
@@ -186,78 +274,192 @@ def _scenario_line(name, m, resp):
     return text + "."
 
 
+def _zero_error(name, m):
+    """Whether scenario `name` holds psi_d with zero error (see ZERO_ERROR)."""
+    scenario = get_scenario(name)
+    return m[name]["steady_state_error_max"] <= ZERO_ERROR * abs(scenario.psi0 - scenario.psi_d)
+
+
+def _join(names):
+    names = [f"`{n}`" for n in names]
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def _tail(resp, signal):
+    return np.asarray(resp.outputs[signal])[resp.time >= resp.time[-1] - TAIL]
+
+
 def _verdict(key, m, runs):
-    """One sentence per figure comparing the claim with the numbers (or None)."""
+    """One paragraph per figure comparing the claim with the numbers (or None).
+
+    Every verdict word is decided here from the measured numbers; upper
+    bounds are rounded up (:func:`_upper`), never to nearest.
+    """
     spec = FIGURES[key]
     if not all(name in m for name in spec.scenarios):
         return None
     last = {name: m[name]["steady_state_error_max"] for name in spec.scenarios}
+    zero = {name: _zero_error(name, m) for name in spec.scenarios}
+    worst_last = _upper(max(last.values()))
+    tol = f"{_number(ZERO_ERROR)} of |e1(0)|"
     if key == "fig2":
-        tau_end = max(abs(float(runs[n].outputs["tau"][-1])) for n in spec.scenarios)
+        tau_end = {n: abs(float(runs[n].outputs["tau"][-1])) for n in spec.scenarios}
+        decays = all(tau_end[n] <= ZERO_MOMENT * m[n]["peak_moment"] for n in spec.scenarios)
+        if all(zero.values()) and decays:
+            head = ("Reproduced, except 'in finite time': both loops bring psi to psi_d "
+                    f"(max |e1| over the last {_number(TAIL)} s at most {worst_last} rad, "
+                    f"below {tol}) and the moment decays to zero (|tau(end)| at most "
+                    f"{_upper(max(tau_end.values()))} N·m).")
+        else:
+            failing = [n for n in spec.scenarios if not zero[n]
+                       or tau_end[n] > ZERO_MOMENT * m[n]["peak_moment"]]
+            head = (f"Not reproduced for {_join(failing)}: max |e1| over the last "
+                    f"{_number(TAIL)} s up to {worst_last} rad, |tau(end)| up to "
+                    f"{_upper(max(tau_end.values()))} N·m.")
+        smc, ismc = m["nominal-smc"], m["nominal-ismc"]
+        a1 = get_scenario("nominal-smc").a1
         return (
-            f"Reproduced: both loops bring psi to psi_d (max |e1| over the last 5 s at most "
-            f"{_number(max(last.values()))} rad) and the moment decays to zero (|tau(end)| "
-            f"<= {_number(tau_end)} N·m). The SMC settles in "
-            f"{_number(m['nominal-smc']['settling_time'])} s, about ln(50)/a1 = "
-            f"{_number(math.log(50))} s plus a {_number(m['nominal-smc']['reaching_time'])} s "
-            f"reaching phase; the ISMC, whose integral starts at 0, overshoots by "
-            f"{_number(100 * m['nominal-ismc']['overshoot'], 3)} % and settles in "
-            f"{_number(m['nominal-ismc']['settling_time'])} s. Convergence is asymptotic, "
-            "not in finite time: inside the boundary layer the loop is linear."
+            f"{head} The SMC settles in {_number(smc['settling_time'])} s; "
+            f"ln(50)/a1 = {_number(math.log(50) / a1)} s plus the "
+            f"{_number(smc['reaching_time'])} s reaching phase make "
+            f"{_number(math.log(50) / a1 + smc['reaching_time'])} s. The ISMC, whose "
+            f"integral starts at 0, overshoots by {_overshoot(ismc)} and settles in "
+            f"{_number(ismc['settling_time'])} s. Inside the boundary layer the loop is "
+            "linear, so the error decays exponentially: convergence is asymptotic, not in "
+            "finite time."
         )
     if key == "fig3":
+        head = ("Reproduced" if all(zero.values())
+                else f"Not reproduced for {_join([n for n in zero if not zero[n]])}")
         return (
-            f"Reproduced: e1 goes to zero (max |e1| over the last 5 s: SMC "
-            f"{_number(last['nominal-smc'])} rad, ISMC {_number(last['nominal-ismc'])} rad); "
-            f"S enters the boundary layer |S| <= eps after "
+            f"{head}: max |e1| over the last {_number(TAIL)} s: SMC "
+            f"{_number(last['nominal-smc'])} rad, ISMC {_number(last['nominal-ismc'])} rad "
+            f"(zero error: at most {tol}); S enters the boundary layer |S| <= eps after "
             f"{_number(m['nominal-smc']['reaching_time'])} s."
         )
     if key == "fig4":
+        perturbed = [n for n in spec.scenarios if n != "nominal-smc"]
         settle = {n: m[n]["settling_time"] for n in spec.scenarios}
-        _, pole = worst_box_corner("smc")
-        return (
-            f"Reproduced: every perturbed plant converges (max |e1| over the last 5 s at "
-            f"most {_number(max(last.values()))} rad); settling times "
-            + ", ".join(f"{n} {_number(v)} s" for n, v in settle.items())
-            + f". The worst corner of the +-20 % box (slowest linearised pole "
-            f"{_number(pole)} 1/s, so about ln(50)/{_number(-pole)} = "
-            f"{_number(math.log(50) / -pole)} s) is the slowest. The uniform +-20 % "
-            "perturbation of the paper is mild: it leaves the sway equation unchanged."
-        )
+        converged = [n for n in perturbed if zero[n]]
+        if len(converged) == len(perturbed):
+            head = (f"Reproduced, except 'in finite time': every perturbed plant converges "
+                    f"(max |e1| over the last {_number(TAIL)} s at most "
+                    f"{_upper(max(last[n] for n in perturbed))} rad)")
+        else:
+            head = (f"Not reproduced for {_join([n for n in perturbed if not zero[n]])} "
+                    f"(max |e1| over the last {_number(TAIL)} s up to {worst_last} rad)")
+        text = head + "; settling times " + ", ".join(
+            f"{n} {_number(v)} s" for n, v in settle.items()) + "."
+        timed = {n: settle[n] for n in perturbed if not math.isnan(settle[n])}
+        if "worst-corner" in perturbed:
+            _, pole = worst_box_corner("smc")
+            slowest = max(timed, key=timed.get) if timed else None
+            text += (f" The worst corner of the ±20 % box has the slowest linearised pole "
+                     f"{_number(pole)} 1/s, so about ln(50)/{_number(-pole)} = "
+                     f"{_number(math.log(50) / -pole)} s; ")
+            if slowest == "worst-corner":
+                text += "in simulation it is also the slowest of the perturbed runs."
+            elif slowest is None:
+                text += "no perturbed run settles."
+            else:
+                text += (f"in simulation it settles in {_number(settle['worst-corner'])} s, "
+                         f"not the slowest: {slowest} takes {_number(settle[slowest])} s.")
+        uniform = [n for n in ("perturbed+20", "perturbed-20") if n in perturbed]
+        if uniform and not math.isnan(settle["nominal-smc"]) and all(n in timed for n in uniform):
+            change = max(abs(settle[n] / settle["nominal-smc"] - 1) for n in uniform)
+            text += (f" The uniform ±20 % perturbations of the paper change the settling "
+                     f"time by at most {_upper(100 * change, 2)} %: scaling every "
+                     "coefficient of the sway equation by one factor leaves it unchanged.")
+        return text
     if key == "fig5":
         offset, _ = predicted_error(get_scenario("constant-smc"))
+        measured = m["constant-smc"]["steady_state_error_mean"]
+        head = ("Reproduced for the ISMC" if zero["constant-ismc"]
+                else "Not reproduced: the ISMC leaves an error")
         return (
-            f"Reproduced for the ISMC (max |e1| over the last 5 s "
-            f"{_number(last['constant-ismc'])} rad). The SMC keeps a steady offset of "
-            f"{_number(m['constant-smc']['steady_state_error_mean'])} rad "
-            f"({_number(np.degrees(m['constant-smc']['steady_state_error_mean']), 3)} deg), "
-            f"the closed form eps d/(a1 beta (I_z - N_rdot)) = {_number(offset)} rad."
+            f"{head} (max |e1| over the last {_number(TAIL)} s "
+            f"{_number(last['constant-ismc'])} rad; zero error: at most {tol}). The SMC "
+            f"keeps a steady offset of {_number(measured)} rad "
+            f"({_number(np.degrees(measured), 3)} deg); the closed form "
+            f"eps d/(a1 beta (I_z - N_rdot)) = {_number(offset)} rad, a relative difference "
+            f"of at most {_upper(abs(measured / offset - 1), 2)}."
         )
     if key == "fig6":
         amp = {n: predicted_error(get_scenario(n))[1] for n in spec.scenarios}
+        if zero["cosine-ismc"]:
+            head = "Reproduced: the ISMC removes d1 = 2 cos t."
+        elif not any(zero.values()):
+            head = ("Not reproduced as worded: neither controller removes d1 = 2 cos t; the "
+                    "integral action, a zero at s = 0, rejects constants, not a sinusoid.")
+        else:
+            head = "Not reproduced as worded: the ISMC does not remove d1 = 2 cos t."
         return (
-            "Not reproduced as worded: neither controller removes d1 = 2 cos t. The error "
-            f"stays a sinusoid of amplitude {_number(last['cosine-smc'])} rad (SMC; closed "
-            f"form {_number(amp['cosine-smc'])}) and {_number(last['cosine-ismc'])} rad "
-            f"(ISMC; closed form {_number(amp['cosine-ismc'])}): the integral action, a zero "
-            "at s = 0, rejects constants, not a 1 rad/s sinusoid. Both stay below "
-            f"{_number(np.degrees(max(last.values())), 2)} deg, so the heading is held."
+            f"{head} Max |e1| over the last {_number(TAIL)} s: "
+            f"{_number(last['cosine-smc'])} rad (SMC; closed-form amplitude "
+            f"{_number(amp['cosine-smc'])} rad) and {_number(last['cosine-ismc'])} rad "
+            f"(ISMC; closed form {_number(amp['cosine-ismc'])} rad), zero error being at most "
+            f"{tol}. The error is at most {_upper(np.degrees(max(last.values())), 3)} deg."
         )
     if key == "fig7":
-        return (
-            "Reproduced in the sense of a bounded error: the ISMC holds psi_d in every case "
-            "(max |e1| over the last 5 s: "
-            + ", ".join(f"{n} {_number(v)} rad" for n, v in last.items())
-            + "); what remains is the response to the sinusoid."
-        )
+        held = [n for n in spec.scenarios if zero[n]]
+        other = [n for n in spec.scenarios if not zero[n]]
+        values = ", ".join(f"{n} {_number(v)} rad" for n, v in last.items())
+        if not other:
+            return (f"Reproduced: the ISMC holds psi_d with zero error (at most {tol}) in "
+                    f"every case (max |e1| over the last {_number(TAIL)} s: {values}).")
+        text = (f"Partly reproduced: max |e1| over the last {_number(TAIL)} s: {values}. "
+                + (f"Zero error (at most {tol}) in {_join(held)}; " if held else "")
+                + f"an error of at most {_upper(max(last[n] for n in other))} rad "
+                f"({_upper(np.degrees(max(last[n] for n in other)), 3)} deg) remains in "
+                f"{_join(other)}")
+        cosine = [n for n in other if get_scenario(n).d_amplitude]
+        if cosine == other:
+            text += ", every one of them under the sinusoidal disturbance"
+        return text + "."
     if key == "errata":
-        psi_end = float(runs["printed-law"].outputs["psi"][-1])
-        return (
-            f"The law as printed does not track: psi(end) = {_number(psi_end)} rad "
-            f"({_number(np.degrees(psi_end))} deg, a steady turn); the corrected law "
-            f"settles in {_number(m['nominal-smc']['settling_time'])} s."
-        )
+        resp = runs["printed-law"]
+        psi_end = float(resp.outputs["psi"][-1])
+        rate = _tail(resp, "r")
+        mean, spread = float(np.mean(rate)), float(np.ptp(rate))
+        tracks = not math.isnan(m["printed-law"]["settling_time"])
+        text = ("The law as printed settles" if tracks
+                else "The law as printed does not track")
+        text += f": psi(end) = {_number(psi_end)} rad ({_number(np.degrees(psi_end))} deg)"
+        if not tracks and abs(mean) > 0 and spread <= 0.01 * abs(mean):
+            text += (f", a steady turn (r over the last {_number(TAIL)} s = "
+                     f"{_number(np.degrees(mean))} deg/s, varying by at most "
+                     f"{_upper(np.degrees(spread), 2)} deg/s)")
+        return (f"{text}; the corrected law settles in "
+                f"{_number(m['nominal-smc']['settling_time'])} s.")
     return None
+
+
+def _setup_lines(selected):
+    paper = SteeringParameters.paper()
+    chosen = [get_scenario(n) for n in selected]
+    base = get_scenario("nominal-smc")
+    durations = sorted({s.duration for s in chosen})
+    solver = ", ".join(f"{k} {v}" for k, v in DEFAULT_SOLVER.items() if k != "method")
+    ismc = get_scenario("nominal-ismc")
+    return [
+        "- Plant: eq. (18) with Table II (`SteeringParameters.paper()`); Table II omits "
+        "`I_z` and `N_r`, taken from the REMUS vehicle the paper cites (Prestero 2001): "
+        f"`I_z = {paper.I_z!r}` kg·m², `N_r = {paper.N_r!r}` kg·m²/s. Surge speed "
+        f"u0 = {paper.u0:g} m/s.",
+        "- Law: the corrected law, the one the Lyapunov step (16) needs; the law as "
+        "printed is the `printed-law` scenario (errata figure).",
+        f"- psi(0) = {base.psi0:g} rad, psi_d = {base.psi_d:g} (the model does not depend "
+        "on psi, so any constant reference gives the same error), "
+        f"a1 = {base.a1:g} 1/s, a2 = {ismc.a2:g} 1/s² (a1²/4 = {base.a1**2 / 4:g}: a "
+        f"critically damped ISMC surface), beta = {base.beta:g} rad/s², "
+        f"eps = {base.eps:g} rad/s (Table II); "
+        + " and ".join(f"{d:g}" for d in durations)
+        + f" s; {DEFAULT_SOLVER['method']} with {solver}.",
+        "- Perturbations: the controller keeps the nominal model; `perturbed±20` scales "
+        "every coefficient but u0; `worst-corner` is the corner of the ±20 % box "
+        f"({2 ** len(UNCERTAIN)} corners) with the slowest linearised closed-loop pole "
+        "(`worst_box_corner`).",
+    ]
 
 
 def _report(selected, metrics, controllers, runs, figure_files, elapsed):
@@ -266,23 +468,14 @@ def _report(selected, metrics, controllers, runs, figure_files, elapsed):
         "",
         f"Written by `auv-control reproduce` (auv_control {__version__}) in "
         f"{elapsed:.1f} s. Each figure is set beside what the paper claims and what was "
-        "measured; every number is in `metrics.csv`.",
+        "measured; every number is in `metrics.csv`. Bounds (\"at most\") are rounded up; "
+        f"overshoots below {OVERSHOOT_FLOOR:g} of |e1(0)| (integration noise) are printed "
+        "as 0, `metrics.csv` keeps the raw values. A run has zero error when max |e1| over "
+        f"the last {_number(TAIL)} s is at most {_number(ZERO_ERROR)} of |e1(0)|.",
         "",
         "## Set-up",
         "",
-        "- Plant: eq. (18) with Table II (`SteeringParameters.paper()`); Table II omits "
-        "`I_z` and `N_r`, taken from the REMUS vehicle the paper cites (Prestero 2001): "
-        "`I_z = 3.45` kg·m², `N_r = -94.0` kg·m²/s. Surge speed u0 = 10 m/s.",
-        "- Law: the corrected law, the one the Lyapunov step (16) needs; the law as "
-        "printed is the `printed-law` scenario (errata figure).",
-        "- psi(0) = 1 rad, psi_d = 0 (the model does not depend on psi, so any constant "
-        "reference gives the same error), a1 = 1 1/s, a2 = a1²/4 = 0.25 1/s² (critically "
-        "damped ISMC surface), beta = 20 rad/s², eps = 0.5 rad/s (Table II); 30 s; "
-        "RK45 with rtol 1e-7.",
-        "- Perturbations: the controller keeps the nominal model; `perturbed±20` scales "
-        "every coefficient but u0; `worst-corner` is the corner of the ±20 % box "
-        "(1024 corners) with the slowest linearised closed-loop pole "
-        "(`worst_box_corner`).",
+        *_setup_lines(selected),
         "",
         "## Figures",
         "",
@@ -304,17 +497,19 @@ def _report(selected, metrics, controllers, runs, figure_files, elapsed):
     lines += [
         "## Metrics",
         "",
-        "Settling time: last entry into |e1| <= 2 % of |e1(0)|; overshoot: fraction of "
-        "|e1(0)| crossed past zero; steady-state error: mean and max of |e1| over the last "
-        "5 s; reaching time: first |S| <= eps; control energy: ∫ tau² dt; chattering: "
-        "total variation of tau per second. Sampled on each scenario's output grid.",
+        f"Settling time: last entry into |e1| <= {_number(100 * SETTLING_BAND)} % of "
+        "|e1(0)|; overshoot: fraction of |e1(0)| crossed past zero (below "
+        f"{OVERSHOOT_FLOOR:g}: 0); steady-state error: mean and max of |e1| over the last "
+        f"{_number(TAIL)} s; reaching time: first |S| <= eps; control energy: ∫ tau² dt; "
+        "chattering: total variation of tau per second. Sampled on each scenario's output "
+        "grid.",
         "",
         "| " + " | ".join(header) + " |",
         "|" + "---|" * len(header),
     ]
     for name in selected:
         row = [f"`{name}`", controllers[name]] + [
-            _number(metrics[name][k]) for k in METRIC_KEYS
+            _number(_shown(k, metrics[name][k])) for k in METRIC_KEYS
         ]
         lines.append("| " + " | ".join(row) + " |")
     lines += [
@@ -361,11 +556,11 @@ def reproduce(out=DEFAULT_OUT, fmt="png", scenarios=None, force=False, *, jobs=1
     Raises
     ------
     TypeError
-        If `out` is not a path, `scenarios` is not a sequence of names, or
-        `force` is not a bool.
+        If `out` is not a path, `scenarios` is not a sequence of names,
+        `force` is not a bool, or `jobs` is not an int.
     ValueError
         If `fmt` or a scenario name is unknown (with a suggestion), or
-        `jobs` is not a positive int.
+        `jobs` is < 1.
     OutputError
         If `out` is a file, cannot be created, or holds a file of the same
         name that this package did not write (and `force` is False).
@@ -398,7 +593,7 @@ def reproduce(out=DEFAULT_OUT, fmt="png", scenarios=None, force=False, *, jobs=1
     folder.check(names)  # refuse foreign files before any work
 
     runs = _run_all([get_scenario(name) for name in selected], jobs)
-    metrics = {name: response_metrics(resp) for name, resp in runs.items()}
+    metrics = {name: response_metrics(resp, tail=TAIL) for name, resp in runs.items()}
     controllers = {name: get_scenario(name).controller for name in selected}
 
     figure_files = {}

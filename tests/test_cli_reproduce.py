@@ -3,11 +3,13 @@
 import csv
 import dataclasses
 import json
+import re
 
 import numpy as np
 import pytest
 
 from auv_control import (
+    _simulation,
     get_scenario,
     paper_figure,
     plot_responses,
@@ -18,7 +20,16 @@ from auv_control import (
 )
 from auv_control._cli import main
 from auv_control._metrics import METRIC_KEYS
-from auv_control._reproduce import _run_all
+from auv_control._reproduce import (
+    OVERSHOOT_FLOOR,
+    SHORT_NAMES,
+    TABLE_WIDTH,
+    ReproduceResult,
+    _run_all,
+    _setup_lines,
+    _upper,
+    _verdict,
+)
 
 # A subset that still draws six of the seven figures, in a few seconds.
 SUBSET = ["nominal-smc", "constant-smc", "constant-ismc", "printed-law"]
@@ -84,6 +95,111 @@ def test_report_sets_claims_beside_numbers(written):
         assert f"| `{name}` |" in report
 
 
+def test_report_prints_overshoot_noise_as_zero(written):
+    _, out = written
+    with open(out / "metrics.csv", newline="") as stream:
+        raw = {row["scenario"]: float(row["overshoot"]) for row in csv.DictReader(stream)}
+    assert 0 < raw["nominal-smc"] < OVERSHOOT_FLOOR  # integration noise, kept in the csv
+    report = (out / "report.md").read_text()
+    assert "`nominal-smc` (SMC): settles (2 %) at" in report
+    line = next(x for x in report.splitlines() if x.startswith("- `nominal-smc`"))
+    assert "overshoot 0 %" in line and "e-0" not in line.split("overshoot")[1].split(",")[0]
+    assert f"overshoots below {OVERSHOOT_FLOOR:g} of |e1(0)|" in report  # said once, up top
+    row = next(x for x in report.splitlines() if x.startswith("| `nominal-smc` |"))
+    assert row.split(" | ")[3] == "0"
+
+
+def test_report_set_up_is_read_from_the_code(written, monkeypatch):
+    _, out = written
+    report = (out / "report.md").read_text()
+    solver = _simulation.DEFAULT_SOLVER
+    assert f"{solver['method']} with rtol {solver['rtol']}" in report
+    monkeypatch.setitem(_simulation.DEFAULT_SOLVER, "rtol", 3e-5)
+    assert "rtol 3e-05" in " ".join(_setup_lines(SUBSET))
+    assert "1024 corners" in report and "`N_r = -94.0`" in report
+
+
+def test_report_bounds_are_rounded_up(written):
+    _, out = written
+    report = (out / "report.md").read_text()
+    with open(out / "metrics.csv", newline="") as stream:
+        rows = {row["scenario"]: row for row in csv.DictReader(stream)}
+    measured = float(rows["constant-smc"]["steady_state_error_mean"])
+    bound = re.search(r"a relative difference of at most ([0-9.e+-]+)\.", report)
+    assert float(bound.group(1)) >= abs(measured / OFFSET - 1)
+    assert "below 0.27" not in report and "stay below" not in report
+
+
+@pytest.mark.parametrize(
+    ("value", "digits", "text"),
+    [
+        (0.27477, 3, "0.275"),  # the ISMC's 0.2748 deg: never 'below 0.27'
+        (0.27441, 3, "0.275"),  # to nearest it would be 0.274, below the value
+        (4.321444563317122e-05, 4, "4.322e-05"),
+        (0.25, 2, "0.25"),  # exact values stay
+        (1999.1, 2, "2e+03"),
+        (0.0, 4, "0"),
+        (float("nan"), 4, "nan"),
+    ],
+)
+def test_upper_rounds_towards_plus_infinity(value, digits, text):
+    assert _upper(value, digits) == text
+    if value == value:
+        assert float(text) >= value
+
+
+def test_upper_is_never_below_the_value():
+    rng = np.random.default_rng(1)
+    for value in 10.0 ** rng.uniform(-12, 6, 500):
+        for digits in (2, 3, 4):
+            assert float(_upper(value, digits)) >= value
+
+
+def fake(**changes):
+    """Metrics of a well-behaved run; `changes` replace some."""
+    return {"settling_time": 4.0, "overshoot": 0.0, "steady_state_error_mean": 0.0,
+            "steady_state_error_max": 1e-9, "reaching_time": 0.025, "peak_moment": 199.0,
+            "control_energy": 6000.0, "chattering": 7.7} | changes
+
+
+def test_fig6_verdict_bounds_the_largest_error_upwards():
+    deg = 0.27441  # to nearest, 3 digits: 0.274 (false as a bound); upwards: 0.275
+    m = {"cosine-smc": fake(steady_state_error_max=0.004233),
+         "cosine-ismc": fake(steady_state_error_max=np.radians(deg))}
+    text = _verdict("fig6", m, {})
+    assert text.startswith("Not reproduced as worded: neither controller removes")
+    assert "The error is at most 0.275 deg." in text and "0.274 deg" not in text
+    m["cosine-ismc"] = fake(steady_state_error_max=1e-7)  # had the ISMC removed it
+    assert _verdict("fig6", m, {}).startswith("Reproduced: the ISMC removes d1 = 2 cos t.")
+
+
+def test_fig4_verdict_says_which_run_is_slowest():
+    m = {"nominal-smc": fake(settling_time=3.944), "perturbed+20": fake(settling_time=4.133),
+         "perturbed-20": fake(settling_time=3.75), "worst-corner": fake(settling_time=4.374)}
+    assert "it is also the slowest of the perturbed runs" in _verdict("fig4", m, {})
+    m["perturbed+20"] = fake(settling_time=5.0)
+    text = _verdict("fig4", m, {})
+    assert "is also the slowest" not in text
+    assert "not the slowest: perturbed+20 takes 5 s" in text
+    m["perturbed-20"] = fake(settling_time=3.75, steady_state_error_max=0.01)
+    assert _verdict("fig4", m, {}).startswith("Not reproduced for `perturbed-20`")
+
+
+def test_fig5_and_fig7_verdicts_follow_the_numbers():
+    offset = OFFSET
+    m = {"constant-smc": fake(steady_state_error_mean=offset, steady_state_error_max=offset),
+         "constant-ismc": fake(steady_state_error_max=4e-5)}
+    assert _verdict("fig5", m, {}).startswith("Reproduced for the ISMC")
+    m["constant-ismc"] = fake(steady_state_error_max=offset)
+    assert _verdict("fig5", m, {}).startswith("Not reproduced: the ISMC leaves an error")
+    m = {n: fake() for n in ("nominal-ismc", "constant-ismc", "cosine-ismc", "combined-ismc")}
+    assert _verdict("fig7", m, {}).startswith("Reproduced: the ISMC holds psi_d")
+    m["combined-ismc"] = fake(steady_state_error_max=0.004717)
+    text = _verdict("fig7", m, {})
+    assert text.startswith("Partly reproduced")
+    assert "at most 0.004717 rad (0.271 deg) remains in `combined-ismc`" in text
+
+
 def test_stdout_has_table_and_destination(written, capsys):
     _, out = written
     status = main(["reproduce", "--out", str(out), "--jobs", "1", "--scenario", "printed-law"])
@@ -91,6 +207,7 @@ def test_stdout_has_table_and_destination(written, capsys):
     text = capsys.readouterr().out
     assert "settling_time [s]" in text and "printed-law" in text
     assert f"to {out}" in text
+    assert max(map(len, text.splitlines())) <= TABLE_WIDTH
 
 
 def test_svg_format(tmp_path):
@@ -173,8 +290,24 @@ def test_result_table(tmp_path):
     result = reproduce(tmp_path, scenarios=["printed-law", "printed-law"])
     assert list(result.metrics) == ["printed-law"]  # duplicates run once
     lines = result.table().splitlines()
-    assert lines[0].split()[:3] == ["scenario", "controller", "settling_time"]
-    assert lines[1].split()[:3] == ["printed-law", "smc", "nan"]
+    assert lines[0].split()[:3] == ["scenario", "ctrl", "settle"]
+    assert lines[1].split()[:2] == ["[s]", "[1]"]
+    assert lines[2].split()[:3] == ["printed-law", "smc", "nan"]
+    assert "settle = settling_time [s]" in result.table()
+
+
+def test_table_fits_100_columns_even_with_the_widest_numbers():
+    widest = {k: 1.2345678e-11 for k in SHORT_NAMES} | {"control_energy": 6.8521e05}
+    metrics = {"combined-ismc": widest, "printed-law": dict(widest, overshoot=0.5)}
+    result = ReproduceResult(None, {}, None, None, metrics,
+                             {"combined-ismc": "ismc", "printed-law": "smc"}, 1.0)
+    lines = result.table().splitlines()
+    assert max(map(len, lines)) <= TABLE_WIDTH
+    assert lines[2].split()[2:5] == ["1.23e-11", "0", "1.23e-11"]  # overshoot noise: 0
+    assert lines[3].split()[3] == "0.5"
+    key = " ".join(lines[4:])
+    for name, (short, _) in SHORT_NAMES.items():  # every column named as in metrics.csv
+        assert f"{short} = {name} [" in key
 
 
 @pytest.mark.parametrize(
@@ -186,7 +319,10 @@ def test_result_table(tmp_path):
         ({"scenarios": ["cosine"]}, ValueError, r"unknown scenario 'cosine'"),
         ({"force": "yes"}, TypeError, r"force must be True or False, got 'yes'"),
         ({"out": 3}, TypeError, r"out must be a folder path"),
-        ({"jobs": 1.5}, ValueError, r"jobs must be a positive int"),
+        ({"jobs": 1.5}, TypeError, r"jobs must be a positive int \(processes\), got 1.5"),
+        ({"jobs": "2"}, TypeError, r"jobs must be a positive int \(processes\), got '2'"),
+        ({"jobs": True}, TypeError, r"jobs must be a positive int \(processes\), got True"),
+        ({"jobs": 0}, ValueError, r"jobs must be a positive int \(processes\), got 0"),
     ],
 )
 def test_reproduce_rejections(tmp_path, kwargs, error, match):
@@ -210,13 +346,47 @@ def test_paper_figure_draws_closed_form_offset(short_runs):
     heading, zoom = fig.axes
     assert heading.get_ylabel() == "heading ψ [deg]"
     assert zoom.get_xlabel() == "time t [s]"
-    assert "reference ψd" in [t.get_text() for t in heading.get_legend().get_texts()]
+    assert r"reference $\psi_d$" in [t.get_text() for t in heading.get_legend().get_texts()]
+    # The closed form's legend entry looks like its line: SMC's colour, dashed.
+    legend = zoom.get_legend()
+    assert [t.get_text() for t in legend.get_texts()] == [
+        "SMC, d₁ = 2 N·m: closed-form offset"]
+    entry, = legend.legend_handles
+    line, = [x for x in zoom.get_lines() if x.get_label() == entry.get_label()]
+    smc, = [x for x in heading.get_lines() if x.get_label() == "SMC, d₁ = 2 N·m"]
+    assert entry.get_color() == line.get_color() == smc.get_color()
+    assert entry.get_linestyle() == line.get_linestyle() == "--"
     offset_deg = np.degrees(predicted_error(get_scenario("constant-smc"))[0])
     levels = [line.get_ydata()[0] for line in zoom.get_lines()
               if len(set(np.ravel(line.get_ydata()))) == 1]
     np.testing.assert_allclose(min(levels, key=lambda y: abs(y - offset_deg)), offset_deg)
     low, high = zoom.get_ylim()
     assert low < 0 < offset_deg < high < 10 * offset_deg  # zoomed to the offset's scale
+
+
+def test_errata_figure_symlog_moment_and_law_labels(short_runs):
+    runs = {n: run_scenario(dataclasses.replace(get_scenario(n), duration=2.0, dt=0.1))
+            for n in ("nominal-smc", "printed-law")}
+    fig = paper_figure("errata", runs)
+    assert fig.get_suptitle().startswith("Errata: ")
+    heading, moment = fig.axes
+    assert moment.get_yscale() == "symlog"
+    assert moment.yaxis.get_transform().linthresh == 200.0
+    texts = [t.get_text() for t in heading.get_legend().get_texts()]
+    assert texts == ["corrected law", "law (14) as printed", r"reference $\psi_d$"]
+    assert moment.get_legend() is None  # the same two entries as above: not repeated
+    low, high = moment.get_ylim()
+    peak = np.max(np.abs(runs["printed-law"].outputs["tau"]))
+    assert low <= -peak and high >= peak > 3000  # the spike is drawn, not clipped
+
+
+def test_plot_responses_symlog_rejections(short_runs):
+    with pytest.raises(ValueError, match=r"symlog has panel 'tua' \(did you mean 'tau'\?\)"):
+        plot_responses(short_runs, ("psi", "tau"), symlog={"tua": 200.0})
+    with pytest.raises(ValueError, match=r"symlog\['tau'\] must be > 0"):
+        plot_responses(short_runs, ("psi", "tau"), symlog={"tau": 0.0})
+    with pytest.raises(TypeError, match=r"symlog must be a mapping"):
+        plot_responses(short_runs, ("psi", "tau"), symlog=200.0)
 
 
 def test_plot_responses_panels(short_runs):
