@@ -29,7 +29,8 @@ loop = closed_loop(steering_plant(), smc_controller(a1=a1, beta=beta, eps=eps))
 resp = simulate(loop, np.linspace(0.0, 10.0, 1001), psi_d=0.0, x0={"psi": 1.0})
 t = resp.time
 print(f"psi(10 s) = {resp.outputs['psi'][-1]:.2e} rad")
-print(f"peak |tau| = {np.max(np.abs(resp.outputs['tau'])):.1f} N·m")
+print(f"largest |tau| on the output grid (every 0.01 s) = "
+      f"{np.max(np.abs(resp.outputs['tau'])):.1f} N·m")
 
 # %%
 # Inside the boundary layer ``|S| < eps`` the nominal loop obeys
