@@ -441,17 +441,26 @@ def _setup_lines(selected):
     durations = sorted({s.duration for s in chosen})
     solver = ", ".join(f"{k} {v}" for k, v in DEFAULT_SOLVER.items() if k != "method")
     ismc = get_scenario("nominal-ismc")
+    ratio = ismc.a2 / (ismc.a1**2 / 4)  # s^2 + a1 s + a2: critically damped at 1
+    damping = ("= a1²/4: a critically damped ISMC surface" if ratio == 1.0
+               else f"= {_number(ratio)} a1²/4: an {'under' if ratio > 1 else 'over'}damped "
+               "ISMC surface")
+    laws = sorted({s.law for s in chosen if s.name != "printed-law"})
+    if laws == ["corrected"]:
+        law = "the corrected law, the one the Lyapunov step (16) needs; "
+    elif laws:
+        law = "the laws " + ", ".join(f"'{x}'" for x in laws) + " (see `smc_controller`); "
+    else:
+        law = ""
     return [
         "- Plant: eq. (18) with Table II (`SteeringParameters.paper()`); Table II omits "
         "`I_z` and `N_r`, taken from the REMUS vehicle the paper cites (Prestero 2001): "
         f"`I_z = {paper.I_z!r}` kg·m², `N_r = {paper.N_r!r}` kg·m²/s. Surge speed "
         f"u0 = {paper.u0:g} m/s.",
-        "- Law: the corrected law, the one the Lyapunov step (16) needs; the law as "
-        "printed is the `printed-law` scenario (errata figure).",
+        f"- Law: {law}the law as printed is the `printed-law` scenario (errata figure).",
         f"- psi(0) = {base.psi0:g} rad, psi_d = {base.psi_d:g} (the model does not depend "
         "on psi, so any constant reference gives the same error), "
-        f"a1 = {base.a1:g} 1/s, a2 = {ismc.a2:g} 1/s² (a1²/4 = {base.a1**2 / 4:g}: a "
-        f"critically damped ISMC surface), beta = {base.beta:g} rad/s², "
+        f"a1 = {base.a1:g} 1/s, a2 = {ismc.a2:g} 1/s² ({damping}), beta = {base.beta:g} rad/s², "
         f"eps = {base.eps:g} rad/s (Table II); "
         + " and ".join(f"{d:g}" for d in durations)
         + f" s; {DEFAULT_SOLVER['method']} with {solver}.",

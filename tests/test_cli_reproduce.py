@@ -117,6 +117,10 @@ def test_report_set_up_is_read_from_the_code(written, monkeypatch):
     monkeypatch.setitem(_simulation.DEFAULT_SOLVER, "rtol", 3e-5)
     assert "rtol 3e-05" in " ".join(_setup_lines(SUBSET))
     assert "1024 corners" in report and "`N_r = -94.0`" in report
+    assert "a2 = 0.25 1/s² (= a1²/4: a critically damped ISMC surface)" in report
+    assert "- Law: the corrected law, the one" in report
+    assert _setup_lines(["printed-law"])[1].startswith(
+        "- Law: the law as printed is the `printed-law` scenario")
 
 
 def test_report_bounds_are_rounded_up(written):
