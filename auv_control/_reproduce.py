@@ -289,6 +289,12 @@ def _tail(resp, signal):
     return np.asarray(resp.outputs[signal])[resp.time >= resp.time[-1] - TAIL]
 
 
+def _uniform(scenario):
+    """Whether the scenario scales every coefficient but u0 by one factor."""
+    factors = dict(scenario.perturbation)
+    return set(factors) == set(UNCERTAIN) and len(set(factors.values())) == 1
+
+
 def _verdict(key, m, runs):
     """One paragraph per figure comparing the claim with the numbers (or None).
 
@@ -364,7 +370,8 @@ def _verdict(key, m, runs):
             else:
                 text += (f"in simulation it settles in {_number(settle['worst-corner'])} s, "
                          f"not the slowest: {slowest} takes {_number(settle[slowest])} s.")
-        uniform = [n for n in ("perturbed+20", "perturbed-20") if n in perturbed]
+        uniform = [n for n in ("perturbed+20", "perturbed-20")
+                   if n in perturbed and _uniform(get_scenario(n))]
         if uniform and not math.isnan(settle["nominal-smc"]) and all(n in timed for n in uniform):
             change = max(abs(settle[n] / settle["nominal-smc"] - 1) for n in uniform)
             text += (f" The uniform ±20 % perturbations of the paper change the settling "

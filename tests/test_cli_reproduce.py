@@ -180,7 +180,10 @@ def test_fig6_verdict_bounds_the_largest_error_upwards():
 def test_fig4_verdict_says_which_run_is_slowest():
     m = {"nominal-smc": fake(settling_time=3.944), "perturbed+20": fake(settling_time=4.133),
          "perturbed-20": fake(settling_time=3.75), "worst-corner": fake(settling_time=4.374)}
-    assert "it is also the slowest of the perturbed runs" in _verdict("fig4", m, {})
+    text = _verdict("fig4", m, {})
+    assert "it is also the slowest of the perturbed runs" in text
+    # |3.75 / 3.944 - 1| = 4.92 %: bounded upwards to 2 digits, 5 %, not 4.9 %.
+    assert "change the settling time by at most 5 %: scaling every coefficient" in text
     m["perturbed+20"] = fake(settling_time=5.0)
     text = _verdict("fig4", m, {})
     assert "is also the slowest" not in text
