@@ -405,9 +405,9 @@ def monte_carlo(
         >= 1 (not together with `executor`).
     chunk_size : int, optional
         Runs per batched solve, >= 1 (default 500). Memory per chunk is about
-        ``chunk_size * duration / 0.01 * 100`` bytes (some 100 MB at 500 runs
-        of 20 s); the results depend on it within the solver's tolerance, and
-        not at all on the executor.
+        ``chunk_size * n_t * 100`` bytes, ``n_t`` the output times (641 for
+        20 s: some 30 MB at 500 runs); the results depend on it within the
+        solver's tolerance, and not at all on the executor.
     keep_psi : bool, optional
         Keep every run's heading on the coarse grid (``n * grid`` floats),
         which the envelope's percentiles need. Default: keep when
@@ -684,7 +684,8 @@ def plot_envelope(result, reference=None):
         Two axes sharing the time axis. Top: the heading [deg], min-max
         band, 5-95 % and 25-75 % bands, the median and the worst-settling
         run when the headings were kept (else the mean +- 2 std), and the
-        reference. Bottom, log scale: the largest ``|psi - reference|`` over
+        reference; all over the runs that did not diverge (their number is
+        in the title). Bottom, log scale: the largest ``|psi - reference|`` over
         the runs [deg] (from the min-max envelope) and, when kept, the
         median.
 
@@ -724,7 +725,10 @@ def plot_envelope(result, reference=None):
         ax.fill_between(t, deg(p[25.0]), deg(p[75.0]), color="C0", alpha=0.5,
                         label="25 - 75 %")
         ax.plot(t, deg(p[50.0]), color="C0", lw=1.5, label="median")
-        worst = result.summary["worst_settling_time"]["run"]
+        # The slowest run that has a heading (a diverged run has none).
+        settling = np.where(np.isnan(result.metrics["settling_time"]), np.inf,
+                            result.metrics["settling_time"])
+        worst = int(np.argmax(np.where(result.diverged, -np.inf, settling)))
         ax.plot(t, deg(result.psi[worst]), color="C3", lw=1.0, ls="-.",
                 label=f"worst settling (run {worst})")
         median_error = np.median(np.abs(result.psi - reference), axis=0)
@@ -744,8 +748,10 @@ def plot_envelope(result, reference=None):
     s = result.settings
     ax.set_title(
         f"{s['controller'].upper()}, {result.n_runs} runs, ±{100 * s['box']:.0f} % box "
-        f"({s['sampler']}), scenario {s['scenario']}", fontsize=11,
+        f"({s['sampler']}), scenario {s['scenario']}{_diverged_note(result)}", fontsize=11,
     )
+    if np.all(np.isnan(env["mean"])):  # every run diverged: nothing sets the limits
+        ax.set_xlim(t[0], t[-1])
     ax.set_ylabel("heading ψ [deg]", fontsize=11)
     ax_err.set_ylabel("|ψ - ψ_d| [deg]", fontsize=11)
     ax_err.set_xlabel("time t [s]", fontsize=11)
@@ -835,9 +841,14 @@ def plot_histograms(result, bins=30):
         ax.grid(True, alpha=0.3)
     s = result.settings
     fig.suptitle(f"{s['controller'].upper()}: metrics of {result.n_runs} runs, "
-                 f"±{100 * s['box']:.0f} % box ({s['sampler']}), scenario {s['scenario']}",
-                 fontsize=12)
+                 f"±{100 * s['box']:.0f} % box ({s['sampler']}), scenario {s['scenario']}"
+                 f"{_diverged_note(result)}", fontsize=12)
     return fig
+
+
+def _diverged_note(result):
+    count = result.summary["diverged"]
+    return f", {count} diverged" if count else ""
 
 
 def _check_result(result):

@@ -264,6 +264,8 @@ def test_diverging_runs_are_marked_and_the_study_goes_on():
     assert np.all(np.isnan(mc.final_error))
     assert all(np.all(np.isnan(v)) for v in mc.metrics.values())
     assert np.all(np.isnan(mc.envelope["mean"])) and "percentiles" not in mc.envelope
+    assert plot_envelope(mc).axes[0].get_title().endswith("2 diverged")
+    assert plot_histograms(mc).get_suptitle().endswith("2 diverged")
 
 
 def test_one_diverging_run_leaves_the_rest_of_its_chunk(monkeypatch):
@@ -296,6 +298,10 @@ def test_one_diverging_run_leaves_the_rest_of_its_chunk(monkeypatch):
     assert mc.summary["worst_settling_time"]["run"] in np.flatnonzero(heavy)
     rows = list(csv.DictReader(io.StringIO(mc.to_csv())))
     assert [int(r["diverged"]) for r in rows] == heavy.astype(int).tolist()
+    # The plotted worst run is the slowest that has a heading.
+    labels = [t.get_text() for t in plot_envelope(mc).axes[0].get_legend().get_texts()]
+    slowest = int(np.nanargmax(np.where(heavy, np.nan, mc.metrics["settling_time"])))
+    assert f"worst settling (run {slowest})" in labels
 
 
 # --- executors --------------------------------------------------------------
@@ -435,7 +441,10 @@ def test_cli_end_to_end(cli, tmp_path, capsys):
     assert summary["settings"]["sampler"] == "lhs" and summary["summary"]["converged"] == 30
     worst = summary["summary"]["worst_settling_time"]
     assert float(rows[worst["run"]]["settling_time_s"]) == pytest.approx(worst["value"])
-    assert "Worst settling time" in (out / "summary.md").read_text()
+    markdown = (out / "summary.md").read_text()
+    assert "Worst settling time" in markdown and "max |e1| over the last 5 s" in markdown
+    assert "diverged (integration failed; nan metrics): 0" in markdown
+    assert summary["summary"]["diverged"] == 0 and summary["settings"]["tail"] == 5.0
     # A file that auv-control did not write is kept, unless --force.
     (out / "runs.csv").write_text("mine")
     capsys.readouterr()
@@ -452,6 +461,8 @@ def test_cli_end_to_end(cli, tmp_path, capsys):
         (["--seed", "-3"], "seed must be >= 0"),
         (["--workers", "0"], "--workers must be >= 1"),
         (["--chunk-size", "0"], "chunk_size must be >= 1"),
+        (["--tail", "0"], "tail must be > 0"),
+        (["--tail", "10.5"], "duration must be at least twice tail"),
     ],
 )
 def test_cli_bad_values_exit_2_in_one_line(cli, tmp_path, capsys, argv, text):
