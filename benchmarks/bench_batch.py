@@ -33,7 +33,8 @@ from auv_control import (
     steering_derivatives,
     steering_plant,
 )
-from auv_control._montecarlo import UNCERTAIN, _sample_factors
+from auv_control._montecarlo import _sample_factors
+from auv_control._scenarios import UNCERTAIN
 
 MODEL = SteeringParameters.paper()
 GAINS = {"a1": 1.0, "beta": 20.0, "eps": 0.5}
