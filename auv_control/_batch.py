@@ -17,7 +17,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ._controllers import ISMC_LAWS, SMC_LAWS
+from ._controllers import CONTROLLERS, ISMC_LAWS, SMC_LAWS
 from ._dynamics import STATES, steering_derivatives
 from ._laws import BOUNDARY_LAYERS, sliding_mode_law
 from ._parameters import SteeringParameters
@@ -27,7 +27,6 @@ from ._validation import check_choice, check_names, check_real
 __all__ = ["simulate_batch", "BatchResult"]
 
 #: The controllers of the heading loop: the boundary-layer SMC and the ISMC.
-CONTROLLERS = ("smc", "ismc")
 TOLERANCES = ("per-run", "pooled")
 METHODS = ("RK45", "DOP853", "RK23")
 

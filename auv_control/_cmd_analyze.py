@@ -16,13 +16,12 @@ from ._analysis import (
     sensitivity,
     sensitivity_plot,
 )
-from ._controllers import ismc_controller, smc_controller
+from ._controllers import CONTROLLERS
 from ._output import OutputDir
 from ._plant import steering_plant
 
 __all__: list[str] = []
 
-CONTROLLERS = {"smc": smc_controller, "ismc": ismc_controller}
 FORMATS = ("png", "pdf", "svg")
 FIGURES = ("bode", "nyquist", "sensitivity")
 

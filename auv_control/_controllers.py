@@ -206,3 +206,7 @@ ismc_controller.__doc__ = (
     (['z'], ['tau', 's', 'e1'])
     """
 )
+
+
+#: The controllers by name, as the scenarios, the batch and the command line name them.
+CONTROLLERS = {"smc": smc_controller, "ismc": ismc_controller}

@@ -38,7 +38,14 @@ import control as ct
 import numpy as np
 
 from ._closed_loop import closed_loop
-from ._controllers import ISMC_LAWS, SMC_LAWS, check_gains, ismc_controller, smc_controller
+from ._controllers import (
+    CONTROLLERS,
+    ISMC_LAWS,
+    SMC_LAWS,
+    check_gains,
+    ismc_controller,
+    smc_controller,
+)
 from ._dynamics import steering_derivatives, yaw_inertia
 from ._laws import sliding_mode_law
 from ._parameters import SteeringParameters
@@ -55,7 +62,6 @@ __all__ = [
     "predicted_error",
 ]
 
-CONTROLLERS = ("smc", "ismc")
 
 #: Coefficients searched for the worst box corner: every coefficient of the
 #: model but the speed ``u0`` (Table II's, plus ``I_z`` and ``N_r``).

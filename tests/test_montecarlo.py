@@ -15,6 +15,7 @@ from auv_control import (
     _batch,
     _cli,
     _cmd_montecarlo,
+    _controllers,
     _montecarlo,
     _scenarios,
     closed_loop,
@@ -247,6 +248,7 @@ def test_constants_are_defined_once():
     assert _montecarlo.UNCERTAIN is _scenarios.UNCERTAIN
     assert _montecarlo.CONTROLLERS is _batch.CONTROLLERS
     assert _cmd_montecarlo.CONTROLLERS is _batch.CONTROLLERS
+    assert _scenarios.CONTROLLERS is _batch.CONTROLLERS is _controllers.CONTROLLERS
 
 
 def test_si_prefix_down_to_nano():
