@@ -55,6 +55,9 @@ numpydoc_show_class_members = False  # the class template lists the methods
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 
+# Keep primes as primes: (14') is an equation number, not a quotation.
+smartquotes = False
+
 # -- sphinx-gallery ----------------------------------------------------------
 
 sphinx_gallery_conf = {
