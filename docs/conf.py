@@ -33,6 +33,9 @@ extensions = [
     "sphinx.ext.autosummary",
     "sphinx.ext.doctest",
     "sphinx.ext.mathjax",
+    # MathJax shipped with the pages (from the docs extra), so that the
+    # equations render offline too, not only when a CDN is reachable.
+    "sphinx-mathjax-offline",
     "numpydoc",
     "sphinx_gallery.gen_gallery",
 ]
