@@ -17,12 +17,11 @@ from ._analysis import (
     sensitivity_plot,
 )
 from ._controllers import CONTROLLERS
-from ._output import OutputDir
+from ._output import FORMATS, OutputDir
 from ._plant import steering_plant
 
 __all__: list[str] = []
 
-FORMATS = ("png", "pdf", "svg")
 FIGURES = ("bode", "nyquist", "sensitivity")
 
 

@@ -16,12 +16,11 @@ from ._montecarlo import (
     plot_envelope,
     plot_histograms,
 )
-from ._output import OutputDir
+from ._output import FORMATS, OutputDir
 
 __all__: list[str] = []
 
 DEFAULT_OUT = "auv_control_montecarlo"
-FORMATS = ("png", "pdf", "svg")
 
 
 def register(subparsers):

@@ -18,6 +18,9 @@ __all__: list[str] = []
 
 MANIFEST = ".auv-control-manifest.json"
 
+#: Figure formats the commands write.
+FORMATS = ("png", "pdf", "svg")
+
 
 class OutputError(Exception):
     """An output folder or file cannot be used; the message says why and what to do."""

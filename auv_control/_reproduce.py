@@ -18,7 +18,7 @@ import numpy as np
 
 from . import __version__
 from ._metrics import METRIC_KEYS, METRIC_UNITS, SETTLING_BAND, response_metrics
-from ._output import OutputDir
+from ._output import FORMATS, OutputDir
 from ._parameters import SteeringParameters
 from ._plotting import FIGURES, paper_figure
 from ._scenarios import (
@@ -34,7 +34,6 @@ from ._validation import check_choice
 
 __all__ = ["reproduce", "ReproduceResult"]
 
-FORMATS = ("png", "pdf", "svg")
 DEFAULT_OUT = "auv_control_results"
 METRICS_FILE = "metrics.csv"
 REPORT_FILE = "report.md"
