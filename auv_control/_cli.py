@@ -13,6 +13,7 @@ failures into one-line messages:
 import argparse
 import sys
 
+from . import __version__
 from ._output import OutputError
 from ._simulation import SimulationError
 
@@ -44,6 +45,7 @@ def build_parser():
         description="Sliding-mode heading control of an AUV (Mudassir & Memon 2020), "
         "reproduced and analysed with python-control.",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     subparsers = parser.add_subparsers(
         title="commands", dest="command", required=True, parser_class=_Parser
     )

@@ -13,6 +13,15 @@ def test_help_lists_commands(capsys):
     assert "reproduce" in capsys.readouterr().out
 
 
+def test_version(capsys):
+    import auv_control
+
+    with pytest.raises(SystemExit) as info:
+        _cli.main(["--version"])
+    assert info.value.code == 0
+    assert capsys.readouterr().out.strip() == f"auv-control {auv_control.__version__}"
+
+
 def test_unknown_command_is_one_line_exit_2(capsys):
     with pytest.raises(SystemExit) as info:
         _cli.main(["fly"])
