@@ -36,6 +36,7 @@ IO systems
    steering_plant
    smc_controller
    ismc_controller
+   ismc_initial_integral
    closed_loop
 
 Simulation

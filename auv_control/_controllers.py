@@ -2,11 +2,11 @@
 
 import control as ct
 
-from ._laws import BOUNDARY_LAYERS, sliding_mode_law
+from ._laws import BOUNDARY_LAYERS, heading_error, sliding_mode_law
 from ._parameters import SteeringParameters
 from ._validation import check_choice, check_name, check_real
 
-__all__ = ["smc_controller", "ismc_controller"]
+__all__ = ["smc_controller", "ismc_controller", "ismc_initial_integral"]
 
 #: Names of the gains, which are the controllers' python-control parameters.
 GAINS = ("a1", "a2", "beta", "eps")
@@ -194,9 +194,10 @@ ismc_controller.__doc__ = (
 
     Notes
     -----
-    Starting ``z`` at ``-(a1 e1(0) + e1'(0)) / a2`` puts ``S_R(0) = 0``: no
-    reaching phase. Pass it in `x0` of :func:`simulate`, e.g.
-    ``x0={'psi': 1.0, 'z': -1.0 * a1 / a2}``.
+    With ``z(0) = 0`` the loop starts off the surface, ``S_R(0) = a1 e1(0) +
+    e1'(0)``, and has the SMC's reaching phase. :func:`ismc_initial_integral`
+    gives the ``z(0)`` that puts ``S_R(0) = 0``: no reaching phase, and the
+    error then follows ``e1'' + a1 e1' + a2 e1 = 0`` from the start.
 
     Examples
     --------
@@ -206,6 +207,64 @@ ismc_controller.__doc__ = (
     (['z'], ['tau', 's', 'e1'])
     """
 )
+
+
+def ismc_initial_integral(psi0, psi_d=0.0, r0=0.0, r_d=0.0, a1=1.0, a2=0.25, wrap=False):
+    """Initial ISMC integral ``z(0)`` that starts the loop on its surface, ``S_R(0) = 0``.
+
+    Solves ``a1 e1(0) + e1'(0) + a2 z(0) = 0`` of eq. (21) for ``z(0)``, the
+    known ISMC option that removes the reaching phase.
+
+    Parameters
+    ----------
+    psi0 : float
+        Initial heading [rad].
+    psi_d : float, optional
+        Desired heading at t = 0 [rad]; default 0.
+    r0 : float, optional
+        Initial yaw rate [rad/s]; default 0.
+    r_d : float, optional
+        Desired yaw rate at t = 0 [rad/s]; default 0.
+    a1 : float, optional
+        Surface slope [1/s], > 0, as given to :func:`ismc_controller`; default 1.
+    a2 : float, optional
+        Integral gain [1/s²], > 0 (with ``a2 = 0`` no ``z`` can do it); default 0.25.
+    wrap : bool, optional
+        Wrap the heading error as the controller does; default False.
+
+    Returns
+    -------
+    float
+        ``z(0) = -(a1 e1(0) + e1'(0)) / a2`` [rad·s]: pass it in `x0` of
+        :func:`simulate` as the controller's state.
+
+    Raises
+    ------
+    TypeError
+        If an argument is not a real number, or `wrap` not a bool.
+    ValueError
+        If an argument is not finite, `a1` is not > 0 or `a2` is not > 0.
+
+    Examples
+    --------
+    >>> from auv_control import closed_loop, ismc_controller, ismc_initial_integral
+    >>> from auv_control import simulate, steering_plant
+    >>> z0 = ismc_initial_integral(1.0, a1=1.0, a2=0.25)
+    >>> z0
+    -4.0
+    >>> loop = closed_loop(steering_plant(), ismc_controller(a1=1.0, a2=0.25))
+    >>> resp = simulate(loop, 1.0, x0={"psi": 1.0, "z": z0})
+    >>> abs(float(resp.outputs["s"][0])) < 1e-12  # on the surface from the start
+    True
+    """
+    values = {"psi0": psi0, "psi_d": psi_d, "r0": r0, "r_d": r_d}
+    psi0, psi_d, r0, r_d = (check_real(name, value) for name, value in values.items())
+    a1 = check_real("a1", a1, positive=True)
+    a2 = check_real("a2", a2, positive=True)
+    if not isinstance(wrap, bool):
+        raise TypeError(f"wrap must be True or False, got {wrap!r}")
+    e1 = heading_error(psi0, psi_d, wrap)
+    return float(-(a1 * e1 + (r0 - r_d)) / a2)
 
 
 #: The controllers by name, as the scenarios, the batch and the command line name them.

@@ -201,7 +201,9 @@ def simulate(
     -------
     control.TimeResponseData
         ``time`` [s], ``outputs``, ``states`` and ``inputs``, indexable by
-        signal name (``resp.outputs['psi']``).
+        signal name (``resp.outputs['psi']``), and ``params``: every
+        parameter value the run used (the system's, updated by `params`), so
+        that the response documents itself.
 
     Raises
     ------
@@ -282,4 +284,5 @@ def simulate(
             _state_at(system, resp, good),
             hint="the loop diverged; check params and gains",
         )
+    resp.params = {**system.params, **run_params}
     return resp

@@ -124,3 +124,19 @@ def test_printed_law_fails_and_corrected_tracks():
 def test_closed_loop_rejections(plant, controller, error, match):
     with pytest.raises(error, match=match):
         closed_loop(plant, controller)
+
+
+def test_ismc_started_on_its_surface_follows_the_closed_form():
+    # With S_R(0) = 0 on the nominal plant, S_R stays 0 and e1'' + a1 e1' + a2 e1 = 0:
+    # for a1 = 1, a2 = 1/4 (double root -1/2) from e1(0) = 1, e1'(0) = 0,
+    # e1(t) = (1 + t/2) exp(-t/2), and tau starts at -(I_z - N_rdot) a2 e1(0).
+    from auv_control import ismc_initial_integral
+
+    times = np.linspace(0.0, 10.0, 101)
+    z0 = ismc_initial_integral(1.0, a1=1.0, a2=0.25)
+    resp = simulate(_loop(ismc_controller(a1=1.0, a2=0.25)), times, x0={"psi": 1.0, "z": z0},
+                    rtol=1e-10, atol=1e-12)  # tight, so that the test measures the law
+    np.testing.assert_allclose(resp.outputs["e1"], (1 + times / 2) * np.exp(-times / 2),
+                               rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(resp.outputs["s"], 0.0, atol=1e-8)
+    np.testing.assert_allclose(resp.outputs["tau"][0], -M_R * 0.25, rtol=1e-12)

@@ -81,3 +81,30 @@ def test_ismc_rejects_negative_integral_gain_and_accepts_zero():
     with pytest.raises(ValueError, match="a2 must be >= 0, got -0.1"):
         ismc_controller(a2=-0.1)
     assert ismc_controller(a2=0.0).params["a2"] == 0.0
+
+
+def test_ismc_initial_integral_solves_the_surface():
+    from auv_control import ismc_initial_integral
+
+    z0 = ismc_initial_integral(1.2, psi_d=0.2, r0=0.3, r_d=0.1, a1=2.0, a2=0.5)
+    # a1 e1 + e1' + a2 z = 2*1.0 + 0.2 + 0.5*z = 0
+    assert z0 == pytest.approx(-4.4)
+    assert ismc_initial_integral(3.5, psi_d=-3.0, wrap=True) == pytest.approx(
+        -(3.5 + 3.0 - 2 * np.pi) / 0.25)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"a2": 0.0}, ValueError, "a2 must be > 0, got 0.0"),
+        ({"a1": -1.0}, ValueError, "a1 must be > 0"),
+        ({"psi0": "1"}, TypeError, "psi0 must be a real number"),
+        ({"r0": float("nan")}, ValueError, "r0 must be finite"),
+        ({"wrap": None}, TypeError, "wrap must be True or False"),
+    ],
+)
+def test_ismc_initial_integral_rejections(kwargs, error, match):
+    from auv_control import ismc_initial_integral
+
+    with pytest.raises(error, match=match):
+        ismc_initial_integral(**({"psi0": 1.0} | kwargs))

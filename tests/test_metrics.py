@@ -1,5 +1,6 @@
 """Metrics against signals whose values are known by hand."""
 
+import control as ct
 import numpy as np
 import pytest
 
@@ -193,6 +194,11 @@ def test_response_metrics_rejections():
     with pytest.raises(ValueError, match=r"response lacks the output\(s\) 'e1', 's', 'tau'"):
         response_metrics(plant_resp, eps=0.5)
     loop = closed_loop(steering_plant(), smc_controller())
-    resp = simulate(loop, np.linspace(0, 1, 11), x0=[0, 0, 1.0])
+    # python-control's own response records only call-time params: no eps in it.
+    plain = ct.input_output_response(loop, np.linspace(0, 1, 11), 0.0, [0, 0, 1.0])
     with pytest.raises(ValueError, match=r"eps is not given and not in response.params"):
-        response_metrics(resp, tail=0.5)
+        response_metrics(plain, tail=0.5)
+    # simulate() records every parameter of the run, so eps is found there.
+    resp = simulate(loop, np.linspace(0, 1, 11), x0=[0, 0, 1.0])
+    found, given = response_metrics(resp, tail=0.5), response_metrics(resp, eps=0.5, tail=0.5)
+    np.testing.assert_equal(found, given)  # (nan == nan here: 1 s is too short to settle)

@@ -80,6 +80,8 @@ def test_params_change_the_run_only():
     fast = simulate(loop, T, x0=[0, 0, 1.0])
     assert slow.outputs["psi"][-1] > fast.outputs["psi"][-1] + 0.1
     assert loop.params["a1"] == 1.0
+    assert slow.params == loop.params | {"a1": 0.5}
+    assert fast.params == loop.params
 
 
 def test_solver_options_pass_through():
