@@ -809,6 +809,15 @@ def _new_figure(kwargs):
         plt.figure(figsize=(7.0, 5.5))
 
 
+def _margins_text(m):
+    gm = ("gain margin ∞" if np.isinf(m.gain_margin)
+          else f"gain margin {m.gain_margin:.3g} at {m.phase_crossover:.3g} rad/s")
+    pm = ("phase margin ∞" if np.isinf(m.phase_margin)
+          else f"phase margin {m.phase_margin:.1f}° at {m.gain_crossover:.3g} rad/s")
+    dm = "" if np.isinf(m.delay_margin) else f", delay margin {m.delay_margin:.3g} s"
+    return f"{gm}, {pm}{dm}"
+
+
 def bode_margins_plot(L, omega=None, title=None, **kwargs):
     """Bode plot of a loop transfer function with its margins marked.
 
@@ -845,6 +854,9 @@ def bode_margins_plot(L, omega=None, title=None, **kwargs):
     response = ct.frequency_response(L, _omega(omega))
     _new_figure(kwargs)
     cp = ct.bode_plot(response, display_margins=True, title=title, **kwargs)
+    # python-control titles the margins "Gm = inf (at nan rad/s)"; say it plainly,
+    # with the margins as margins() counts them.
+    cp.axes[0, 0].set_title(_margins_text(margins(L)), fontsize="medium")
     cp.axes[0, 0].set_ylabel("Magnitude |L| [-]")
     cp.axes[1, 0].set_ylabel("Phase of L [deg]")
     cp.axes[1, 0].set_xlabel("Frequency [rad/s]")

@@ -443,6 +443,11 @@ def test_plots_return_control_plots_on_new_figures():
         assert isinstance(cp, ct.ControlPlot)
     assert len({id(bode.figure), id(nyq.figure), id(st.figure)}) == 3
     assert bode.axes.shape == (2, 1) and "[deg]" in bode.axes[1, 0].get_ylabel()
+    m = margins(L)
+    assert bode.axes[0, 0].get_title() == (
+        f"gain margin ∞, phase margin {m.phase_margin:.1f}° at {m.gain_crossover:.3g} rad/s, "
+        f"delay margin {m.delay_margin:.3g} s")
+    assert "nan" not in bode.axes[0, 0].get_title()
     assert "[rad/s]" in st.axes[0, 0].get_xlabel()
     labels = [t.get_text() for t in st.axes[0, 0].get_legend().get_texts()]
     assert labels == ["S", "T"]
