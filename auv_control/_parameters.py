@@ -134,7 +134,7 @@ class SteeringParameters:
             ``N_rdot = -4.9``, ``Y_v = -131``, ``Y_r = -0.632``, ``N_v = -3.2``,
             ``u0 = 10`` m/s (Table II and Section IV), and from Prestero (2001),
             which the paper cites for its coefficients: ``I_z = 3.45`` kg·m² and
-            ``N_r = -94.0`` kg·m² (Table II omits both).
+            ``N_r = -94.0`` kg·m²/s (Table II omits both).
 
         Examples
         --------
