@@ -14,7 +14,7 @@ import argparse
 import sys
 
 from . import __version__
-from ._output import OutputError
+from ._output import FORMATS, OutputError
 from ._simulation import SimulationError
 
 __all__: list[str] = []
@@ -29,6 +29,16 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def add_output_arguments(parser, default_out, format_dest="format"):
+    """Add the options every writing command shares: ``--out``, ``--format``, ``--force``."""
+    parser.add_argument("--out", metavar="DIR", default=default_out,
+                        help=f"output folder, created if missing (default: ./{default_out})")
+    parser.add_argument("--format", dest=format_dest, choices=FORMATS, default="png",
+                        help="figure format (default: png)")
+    parser.add_argument("--force", action="store_true",
+                        help="overwrite files in --out that auv-control did not write")
 
 
 def _commands():

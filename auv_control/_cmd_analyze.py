@@ -16,8 +16,9 @@ from ._analysis import (
     sensitivity,
     sensitivity_plot,
 )
+from ._cli import add_output_arguments
 from ._controllers import CONTROLLERS
-from ._output import FORMATS, OutputDir
+from ._output import OutputDir
 from ._plant import steering_plant
 
 __all__: list[str] = []
@@ -39,12 +40,7 @@ def register(subparsers):
         help="sliding-mode controller: smc (a1=1, beta=20, eps=0.5) or ismc "
         "(also a2=0.25); default smc",
     )
-    parser.add_argument("--out", default="auv_control_analysis",
-                        help="output folder (default: auv_control_analysis)")
-    parser.add_argument("--force", action="store_true",
-                        help="overwrite files in --out that auv-control did not write")
-    parser.add_argument("--format", choices=FORMATS, default="png",
-                        help="figure format (default: png)")
+    add_output_arguments(parser, "auv_control_analysis")
     parser.set_defaults(func=run)
     return parser
 

@@ -7,6 +7,7 @@ import sys
 import numpy as np
 
 from ._batch import CONTROLLERS
+from ._cli import add_output_arguments
 from ._metrics import METRIC_KEYS, METRIC_UNITS
 from ._montecarlo import (
     SAMPLERS,
@@ -16,7 +17,7 @@ from ._montecarlo import (
     plot_envelope,
     plot_histograms,
 )
-from ._output import FORMATS, OutputDir
+from ._output import OutputDir
 
 __all__: list[str] = []
 
@@ -55,12 +56,7 @@ def register(subparsers):
                         help="processes to run the chunks on (default 1: this process)")
     parser.add_argument("--chunk-size", type=int, default=500,
                         help="runs per batched solve (default 500)")
-    parser.add_argument("--out", default=DEFAULT_OUT,
-                        help=f"output folder, created if missing (default ./{DEFAULT_OUT})")
-    parser.add_argument("--force", action="store_true",
-                        help="overwrite files in --out that auv-control did not write")
-    parser.add_argument("--format", choices=FORMATS, default="png",
-                        help="figure format (default png)")
+    add_output_arguments(parser, DEFAULT_OUT)
     parser.set_defaults(func=run)
     return parser
 

@@ -3,7 +3,8 @@
 import os
 import textwrap
 
-from ._reproduce import DEFAULT_OUT, FORMATS, TABLE_WIDTH, reproduce
+from ._cli import add_output_arguments
+from ._reproduce import DEFAULT_OUT, TABLE_WIDTH, reproduce
 
 __all__: list[str] = []
 
@@ -19,24 +20,13 @@ def register(subparsers):
         "report.md (each figure beside the paper's claim and the measured numbers). "
         "Prints the metrics as a table.",
     )
-    parser.add_argument(
-        "--out", metavar="DIR", default=DEFAULT_OUT,
-        help=f"output folder, created if missing (default: ./{DEFAULT_OUT})",
-    )
-    parser.add_argument(
-        "--format", dest="fmt", choices=FORMATS, default="png",
-        help="figure format (default: png)",
-    )
+    add_output_arguments(parser, DEFAULT_OUT, format_dest="fmt")
     parser.add_argument(
         "--scenario", metavar="NAME", nargs="+", action="extend", dest="scenarios",
         help="run only these scenarios (see --list); default: all",
     )
     parser.add_argument(
         "--list", action="store_true", help="list the scenarios and exit without running",
-    )
-    parser.add_argument(
-        "--force", action="store_true",
-        help="overwrite files in --out that auv-control did not write",
     )
     parser.add_argument(
         "--jobs", metavar="N", type=int, default=1,
