@@ -233,6 +233,25 @@ def _disturbance(d, d_amplitude, d_frequency, n_runs, t0):
     return lambda t: constant + amplitude * np.cos(frequency * t)
 
 
+def loop_derivatives(x, psi_d, d, plant, model, gains, ismc, **options):
+    """Time derivative of a batch of closed loops: the plant (18) driven by the law.
+
+    `x` has shape ``(3, N)`` (SMC) or ``(4, N)`` (ISMC: the integral ``z``
+    last, with ``z' = e1``); `plant` and `model` are coefficient mappings
+    (arrays of shape ``(N,)`` or numbers), `gains` holds ``a1, a2, beta, eps``
+    and `options` go to :func:`sliding_mode_law`. Returns an array like `x`.
+    """
+    z = x[3] if ismc else 0.0
+    tau, _, e1 = sliding_mode_law(
+        psi_d, 0.0, 0.0, x[0], x[1], x[2], z, model,
+        gains["a1"], gains["a2"] if ismc else 0.0, gains["beta"], gains["eps"], **options,
+    )
+    dx = steering_derivatives(x[:3], tau, d, plant)
+    if ismc:
+        return np.concatenate((dx, np.broadcast_to(e1, dx.shape[1:])[None]))
+    return dx
+
+
 def _column(values):
     """Mapping of per-run arrays reshaped to columns (N, 1), for (N, n_t) broadcasting."""
     return {k: (v[:, None] if isinstance(v, np.ndarray) else v) for k, v in values.items()}
@@ -430,15 +449,9 @@ def simulate_batch(
 
     def rhs(t, y):
         x = y.reshape(nx, n_runs)
-        z = x[3] if ismc else 0.0
-        tau, _, e1 = sliding_mode_law(
-            reference, 0.0, 0.0, x[0], x[1], x[2], z, nominal,
-            g["a1"], g["a2"], g["beta"], g["eps"], **options,
-        )
-        dx = steering_derivatives(x[:3], tau, disturbance(t), plant)
-        if ismc:
-            return np.concatenate((dx.ravel(), np.broadcast_to(e1, (n_runs,))))
-        return dx.ravel()
+        return loop_derivatives(
+            x, reference, disturbance(t), plant, nominal, g, ismc, **options
+        ).ravel()
 
     scale = np.sqrt(n_runs) if tolerance == "per-run" else 1.0
     with np.errstate(over="ignore", invalid="ignore"):

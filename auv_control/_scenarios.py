@@ -37,6 +37,7 @@ from collections.abc import Mapping
 import control as ct
 import numpy as np
 
+from ._batch import loop_derivatives
 from ._closed_loop import closed_loop
 from ._controllers import (
     CONTROLLERS,
@@ -46,8 +47,7 @@ from ._controllers import (
     ismc_controller,
     smc_controller,
 )
-from ._dynamics import steering_derivatives, yaw_inertia
-from ._laws import sliding_mode_law
+from ._dynamics import sway_inertia, yaw_inertia
 from ._parameters import SteeringParameters
 from ._plant import steering_plant
 from ._simulation import simulate
@@ -313,23 +313,6 @@ class Scenario:
         return self.d_constant + self.d_amplitude * np.cos(self.d_frequency * t)
 
 
-def _search_model_rhs(model, plant, controller, law, gains):
-    """Closed-loop right-hand side at rest, vectorised over plant coefficient arrays."""
-    nominal = model.as_dict()
-    a2 = gains["a2"] if controller == "ismc" else 0.0
-
-    def rhs(x):
-        z = x[3] if controller == "ismc" else 0.0
-        tau, _, e1 = sliding_mode_law(
-            0.0, 0.0, 0.0, x[0], x[1], x[2], z, nominal,
-            gains["a1"], a2, gains["beta"], gains["eps"], law=law,
-        )
-        dx = steering_derivatives(x[:3], tau, 0.0, plant)
-        return np.vstack([dx, e1[None]]) if controller == "ismc" else dx
-
-    return rhs
-
-
 def worst_box_corner(
     controller="smc", spread=0.2, coefficients=UNCERTAIN, *, model=None,
     a1=1.0, a2=0.25, beta=20.0, eps=0.5, law="corrected",
@@ -417,11 +400,15 @@ def worst_box_corner(
         plant[name] = nominal[name] * corners[:, j]
     for i in (0, n - 1):  # the extreme corners: all low, all high
         SteeringParameters.from_mapping({k: float(v[i]) for k, v in plant.items()})
-    if np.any(plant["m"] - plant["Y_vdot"] <= 0) or np.any(yaw_inertia(plant) <= 0):
+    if np.any(sway_inertia(plant) <= 0) or np.any(yaw_inertia(plant) <= 0):
         raise ValueError(f"spread {spread!r} makes a corner's sway or yaw inertia non-positive")
 
-    rhs = _search_model_rhs(model, plant, controller, law, gains)
-    nx = 4 if controller == "ismc" else 3
+    ismc = controller == "ismc"
+
+    def rhs(x):  # the loop at rest (psi_d = 0, d = 0), one column per corner
+        return loop_derivatives(x, 0.0, 0.0, plant, nominal, gains, ismc, law=law)
+
+    nx = 4 if ismc else 3
     step = 1e-6  # inside the layer (|s| << eps): the law is linear there
     jacobian = np.empty((n, nx, nx))
     for i in range(nx):
