@@ -20,7 +20,7 @@ from scipy.integrate import solve_ivp
 from ._controllers import CONTROLLERS, ISMC_LAWS, SMC_LAWS
 from ._dynamics import STATES, steering_derivatives
 from ._laws import BOUNDARY_LAYERS, sliding_mode_law
-from ._parameters import SteeringParameters
+from ._parameters import SteeringParameters, check_parameters
 from ._simulation import DEFAULT_SOLVER, SimulationError, _time_vector
 from ._validation import check_choice, check_names, check_real
 
@@ -405,13 +405,7 @@ def simulate_batch(
         raise TypeError(f"max_step must be a number of seconds, got {max_step!r}")
     if not max_step > 0:
         raise ValueError(f"max_step must be > 0 s, got {max_step!r}")
-    if model is None:
-        model = SteeringParameters.paper()
-    if not isinstance(model, SteeringParameters):
-        raise TypeError(
-            f"model must be a SteeringParameters (the controllers' nominal model), "
-            f"got {type(model).__name__}"
-        )
+    model = check_parameters("model", model)
     if a2 is not None and not ismc:
         raise ValueError(
             "a2 is the ISMC's integral gain; the SMC has none (use controller='ismc')"

@@ -3,7 +3,7 @@
 import control as ct
 
 from ._laws import BOUNDARY_LAYERS, heading_error, sliding_mode_law
-from ._parameters import SteeringParameters
+from ._parameters import check_parameters
 from ._validation import check_choice, check_name, check_real
 
 __all__ = ["smc_controller", "ismc_controller", "ismc_initial_integral"]
@@ -24,11 +24,7 @@ def check_gains(gains):
 
 
 def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, integral):
-    if not isinstance(model, SteeringParameters):
-        raise TypeError(
-            f"model must be a SteeringParameters (the controller's nominal model), "
-            f"got {type(model).__name__}"
-        )
+    model = check_parameters("model", model)
     gains = check_gains(gains)
     check_choice("law", law, laws)
     check_choice("boundary", boundary, tuple(BOUNDARY_LAYERS))
@@ -117,7 +113,7 @@ def smc_controller(
     law="corrected", boundary="sat", wrap=False, feedforward=False, name="smc",
 ):
     return _controller(
-        SteeringParameters.paper() if model is None else model,
+        model,
         {"a1": a1, "beta": beta, "eps": eps},
         law, SMC_LAWS, boundary, wrap, feedforward, name, integral=False,
     )
@@ -158,7 +154,7 @@ def ismc_controller(
     law="corrected", boundary="sat", wrap=False, feedforward=False, name="ismc",
 ):
     return _controller(
-        SteeringParameters.paper() if model is None else model,
+        model,
         {"a1": a1, "a2": a2, "beta": beta, "eps": eps},
         law, ISMC_LAWS, boundary, wrap, feedforward, name, integral=True,
     )

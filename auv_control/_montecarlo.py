@@ -26,7 +26,7 @@ from scipy.stats import qmc
 from ._batch import CONTROLLERS, _coefficients, simulate_batch
 from ._controllers import check_gains
 from ._metrics import METRIC_KEYS, METRIC_UNITS, metrics_from_arrays
-from ._parameters import SteeringParameters
+from ._parameters import SteeringParameters, check_parameters
 from ._scenarios import UNCERTAIN, Scenario, get_scenario
 from ._simulation import SimulationError
 from ._validation import check_choice, check_names, check_real
@@ -482,8 +482,8 @@ def monte_carlo(
     box = check_real("box", box, positive=True)
     if not box < 1:
         raise ValueError(f"box must be < 1 (a factor 1 - box must stay positive), got {box!r}")
-    if model is not None and not isinstance(model, SteeringParameters):
-        raise TypeError(f"model must be a SteeringParameters, got {type(model).__name__}")
+    if model is not None:  # None: the scenario's model
+        model = check_parameters("model", model)
     if coefficients is None:
         coefficients = UNCERTAIN
     if isinstance(coefficients, str) or not isinstance(coefficients, Sequence):

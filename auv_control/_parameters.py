@@ -321,3 +321,15 @@ class SteeringParameters:
         if missing:
             raise ValueError(f"values lacks the coefficient(s) {', '.join(missing)}")
         return cls(**{name: values[name] for name in cls.fields()})
+
+
+def check_parameters(name, value):
+    """Return `value` if it is a SteeringParameters, the paper preset if it is None; else raise."""
+    if value is None:
+        return SteeringParameters.paper()
+    if not isinstance(value, SteeringParameters):
+        raise TypeError(
+            f"{name} must be a SteeringParameters, got {type(value).__name__}; "
+            "use SteeringParameters.paper() or SteeringParameters(...)"
+        )
+    return value

@@ -3,7 +3,7 @@
 import control as ct
 
 from ._dynamics import STATES, steering_derivatives
-from ._parameters import SteeringParameters
+from ._parameters import check_parameters
 from ._validation import check_name
 
 __all__ = ["steering_plant"]
@@ -57,13 +57,7 @@ def steering_plant(params=None, name="auv"):
     >>> round(float(lin.A[0, 0]), 4)  # sway pole Y_v / (m - Y_vdot)
     -1.7237
     """
-    if params is None:
-        params = SteeringParameters.paper()
-    if not isinstance(params, SteeringParameters):
-        raise TypeError(
-            f"params must be a SteeringParameters, got {type(params).__name__}; "
-            "use SteeringParameters.paper() or SteeringParameters(...)"
-        )
+    params = check_parameters("params", params)
     return ct.nlsys(
         _plant_update,
         _plant_output,

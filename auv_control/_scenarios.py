@@ -48,7 +48,7 @@ from ._controllers import (
     smc_controller,
 )
 from ._dynamics import sway_inertia, yaw_inertia
-from ._parameters import SteeringParameters
+from ._parameters import SteeringParameters, check_parameters
 from ._plant import steering_plant
 from ._simulation import simulate
 from ._validation import check_choice, check_names, check_real, suggest
@@ -207,8 +207,7 @@ class Scenario:
             raise ValueError("name must be a non-empty str")
         check_choice("controller", self.controller, CONTROLLERS)
         check_choice("law", self.law, SMC_LAWS if self.controller == "smc" else ISMC_LAWS)
-        if not isinstance(self.model, SteeringParameters):
-            raise TypeError(f"model must be a SteeringParameters, got {type(self.model).__name__}")
+        check_parameters("model", self.model)
         set_ = functools.partial(object.__setattr__, self)
         set_("perturbation", _normalise_perturbation(self.perturbation))
         for key, value in check_gains(
@@ -385,9 +384,7 @@ def worst_box_corner(
     check_names("coefficients", coefficients, SteeringParameters.fields())
     if not coefficients or len(set(coefficients)) != len(coefficients):
         raise ValueError(f"coefficients must be distinct names, at least one; got {coefficients}")
-    model = SteeringParameters.paper() if model is None else model
-    if not isinstance(model, SteeringParameters):
-        raise TypeError(f"model must be a SteeringParameters, got {type(model).__name__}")
+    model = check_parameters("model", model)
     gains = check_gains({"a1": a1, "a2": a2, "beta": beta, "eps": eps})
 
     corners = np.array(
