@@ -14,13 +14,13 @@ never mixed with the plant's parameters.
 
 import dataclasses
 import numbers
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import control as ct
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .._validation import check_choice, check_names, check_real
+from .._validation import check_choice, check_count, check_names, check_real
 from ..blocks.compose import batch_derivatives
 from ..blocks.loop import loop_block, loop_structure
 from ..blocks.protocol import ModelRangeError, block_of
@@ -42,6 +42,14 @@ __all__ = ["simulate_batch", "BatchResult"]
 TOLERANCES = ("per-run", "pooled")
 METHODS = ("RK45", "DOP853", "RK23")
 
+#: Runs x output times of one solve by default: its solver and output arrays
+#: take some 150 bytes each at their peak for the paper's loop (about 300 MB).
+CHUNK_POINTS = 2_000_000
+
+#: Most runs in one solve by default: beyond some 2,000 runs the per-run
+#: tolerance's extra steps outweigh the per-call overhead they share.
+MAX_CHUNK = 2_000
+
 #: The loop inputs the batch engine drives, and their values when not given.
 DRIVEN_INPUTS = ("psi_d", "d", "r_d", "rdot_d")
 
@@ -60,7 +68,9 @@ class BatchResult:
     states : ndarray, shape (N, nx, n_t)
         States of each run, named by `state_labels` (for the paper's plant
         ``v`` [m/s], ``r`` [rad/s], ``psi`` [rad], and for the ISMC ``z``
-        [rad·s], the integral of ``e1``).
+        [rad·s], the integral of ``e1``); only the kept ones when
+        :func:`simulate_batch` was given `keep` (possibly none: shape
+        ``(N, 0, n_t)``).
     outputs : Mapping of str to ndarray, shape (N, n_t)
         The loop's outputs by name, as :func:`closed_loop` names them: for the
         paper's plant and the SMC ``psi`` [rad], ``r`` [rad/s], ``v`` [m/s],
@@ -72,7 +82,11 @@ class BatchResult:
     controller : str
         ``'smc'``, ``'ismc'``, or the name of the controller block.
     nfev : int
-        Right-hand-side evaluations of the one solve (each covers all runs).
+        Right-hand-side evaluations, summed over the solves of the chunks
+        (each covers the runs of its chunk).
+    dropped : tuple of str, optional
+        The loop's outputs that `simulate_batch` did not keep (its `keep`
+        argument); reading one raises AttributeError saying so. Default ().
 
     Attributes
     ----------
@@ -89,6 +103,12 @@ class BatchResult:
     (2, (2, 3, 2), (2, 2))
     >>> res.output_labels
     ('psi', 'r', 'v', 'tau', 's', 'e1')
+
+    Keeping only some outputs:
+
+    >>> res = simulate_batch([0.0, 1.0], x0=[[0, 0, 1.0], [0, 0, -1.0]], keep=("psi", "tau"))
+    >>> res.output_labels, res.states.shape, res.dropped
+    (('psi', 'tau'), (2, 0, 2), ('r', 'v', 's', 'e1'))
     """
 
     time: np.ndarray
@@ -97,11 +117,17 @@ class BatchResult:
     state_labels: tuple
     controller: str
     nfev: int
+    dropped: tuple = ()
 
     def __getattr__(self, name):
         outputs = self.__dict__.get("outputs")
         if outputs is not None and name in outputs:
             return outputs[name]
+        if name in self.__dict__.get("dropped", ()):
+            raise AttributeError(
+                f"the output {name!r} was not kept: simulate_batch kept "
+                f"{', '.join(map(repr, outputs)) or 'no output'} (its keep argument)"
+            )
         raise AttributeError(f"BatchResult has no attribute or output {name!r}")
 
     @property
@@ -222,8 +248,9 @@ def simulate_batch(
     law=None, boundary=None, wrap=None,
     method="RK45", rtol=DEFAULT_SOLVER["rtol"], atol=DEFAULT_SOLVER["atol"],
     tolerance="per-run", max_step=np.inf, limit=DIVERGENCE_LIMIT, period=None, delay=0,
+    keep=None, chunk=None,
 ):
-    r"""Simulate N closed heading loops in one vectorised ODE solve.
+    r"""Simulate N closed heading loops, vectorised: one ODE solve per chunk of runs.
 
     Run ``i`` is the loop ``closed_loop(plant, controller, actuator=actuator)``
     with parameters ``P_i`` (plant coefficients and gains), constant reference
@@ -314,13 +341,27 @@ def simulate_batch(
         the continuous loop.
     delay : int, optional
         Computation delay [samples], >= 0, with `period` (default 0).
+    keep : sequence of str, optional
+        What to keep, by name: outputs of the loop and states (default None:
+        every output and every state, ``N (nx + n_out) n_t`` floats). A name
+        that is an output is kept as that output (the paper's plant outputs
+        its states ``v``, ``r``, ``psi``); a state that is no output (the
+        ISMC's ``z``) as a row of ``states``. The rest is dropped chunk by
+        chunk, so ``keep=("psi",)`` needs ``8 N n_t`` bytes for the result.
+    chunk : int, optional
+        Most runs in one solve, >= 1; the runs are split into chunks as even
+        as can be, simulated one after another. Default: as many as keep
+        ``chunk * n_t`` within 2e6 (about 300 MB of working arrays for the
+        paper's loop), at most 2,000. See Notes.
 
     Returns
     -------
     BatchResult
         ``time`` (n_t,), ``states`` (N, nx, n_t) and the loop's outputs
         (N, n_t), as the IO closed loop gives them: ``psi``, ``r``, ``v``,
-        ``tau``, ``s``, ``e1`` for the paper's loop.
+        ``tau``, ``s``, ``e1`` for the paper's loop. With `keep`, only the
+        kept outputs, and ``states`` (N, k, n_t) holds the k kept states
+        that are no outputs (k = 0 if none), named by ``state_labels``.
 
     Raises
     ------
@@ -331,7 +372,7 @@ def simulate_batch(
     ValueError
         If a value is out of range or not finite (the message names the
         argument, and the run for arrays), per-run arguments disagree on
-        ``N``, a choice is unknown, `a2` is given for the SMC, a named
+        ``N``, a choice or a name in `keep` is unknown, `a2` is given for the SMC, a named
         controller's option is given with a controller block, or the loop has
         an input the engine cannot drive.
     SimulationError
@@ -358,6 +399,18 @@ def simulate_batch(
     about :math:`N^{1/10}` times more steps with RK45 (2x at N = 1000). The
     common step is the smallest any run needs, so batching runs of very
     different speed wastes steps.
+
+    The runs are integrated in chunks of at most `chunk` runs, one solve per
+    chunk, and ``'per-run'`` divides by the square root of the chunk's size,
+    not of ``N``: the guarantee above is one solve's, and holds for each
+    chunk as it stands; dividing by :math:`\sqrt{N}` would tighten a chunk's
+    tolerance, and its cost, with the size of the whole batch and buy no
+    run a better bound. So a chunked batch equals the unchunked one to the
+    solver's tolerance, not bitwise (the tests check 1e-6 against the
+    tolerances 1e-7 and 1e-9); a batch of at most `chunk` runs is one solve,
+    as before chunks. With the same `chunk`, what is kept is exactly the
+    same as in a batch that keeps everything. Memory is that of the kept
+    arrays plus one chunk's working arrays, whatever ``N``.
 
     For one run, the result agrees with :func:`simulate` on the IO closed
     loop to the solvers' tolerance (the tests check 1e-6 with tight
@@ -388,6 +441,14 @@ def simulate_batch(
     ...                      x0=[0, 0, 1.0])
     >>> res.output_labels, bool(np.all(np.abs(res.psi[:, -1]) < 1e-2))
     (('psi', 'r', 'v', 'tau'), True)
+
+    A batch that keeps only the heading, in three chunks of 400 runs:
+
+    >>> n = 1200
+    >>> res = simulate_batch(np.linspace(0, 10, 11), {"N_r": p.N_r * np.linspace(0.8, 1.2, n)},
+    ...                      x0=[0, 0, 1.0], keep=("psi",), chunk=500)
+    >>> res.psi.shape, res.output_labels
+    ((1200, 11), ('psi',))
     """
     times = _time_vector(T)
     named = isinstance(controller, str)
@@ -461,13 +522,97 @@ def simulate_batch(
 
     labels = loop.states
     state0 = initial_states(x0, n_runs, labels)
-    disturbance = disturbance_function(d, d_amplitude, d_frequency, n_runs, times[0])
+    disturbance_function(d, d_amplitude, d_frequency, n_runs, times[0])  # checked up front
     undriven = [u for u in loop.inputs if u not in DRIVEN_INPUTS]
     if undriven:
         raise ValueError(
             f"the loop has the input(s) {', '.join(map(repr, undriven))}, which simulate_batch "
             f"cannot drive (it drives {', '.join(map(repr, DRIVEN_INPUTS))})"
         )
+    kept_outputs, kept_states = _kept(keep, loop)
+    chunk = _chunk_size(chunk, n_runs, times.size)
+    if period is None and delay != 0:
+        raise ValueError(f"delay = {delay!r} samples needs a sampling period; give period")
+    solver = {"method": method, "rtol": rtol, "atol": atol, "max_step": max_step}
+    sampled = None
+    if period is not None:  # sampled-data control: simulation/sampled.py
+        parts = batch_parts(plant, controller, actuator, model=model, **options)
+        sampled = (parts, name, period, delay)
+    per_run_arguments = {"values": values, "reference": reference, "d": d,
+                         "d_amplitude": per_run("d_amplitude", d_amplitude),
+                         "d_frequency": per_run("d_frequency", d_frequency)}
+
+    # Chunks of at most `chunk` runs, as even as can be; each is one solve.
+    bounds = np.linspace(0, n_runs, -(-n_runs // chunk) + 1).round().astype(int)
+    chunked = bounds.size > 2
+    result = {"outputs": None, "states": None, "nfev": 0}
+    for first, stop in zip(bounds[:-1], bounds[1:], strict=True):
+        runs = slice(int(first), int(stop))
+        states, outputs, nfev = _solve_chunk(
+            loop, times, state0[:, runs], _rows_of(per_run_arguments, runs), solver,
+            tolerance == "per-run", limit, int(first) if chunked else None, sampled)
+        _assemble(result, runs, n_runs, states, outputs, kept_outputs, kept_states, labels,
+                  whole=not chunked)
+        result["nfev"] += nfev
+    state_labels = labels if kept_states is None else kept_states
+    dropped = tuple(k for k in loop.outputs if k not in result["outputs"])
+    return BatchResult(time=times, states=result["states"], outputs=result["outputs"],
+                       state_labels=tuple(state_labels), controller=name,
+                       nfev=int(result["nfev"]), dropped=dropped)
+
+
+def _kept(keep, loop):
+    """The outputs and the states to keep (None: all of them) of `keep`."""
+    if keep is None:
+        return None, None
+    names = (keep,) if isinstance(keep, str) else keep
+    if not isinstance(names, Sequence) or not all(isinstance(k, str) for k in names):
+        raise TypeError(
+            f"keep must be a sequence of names of the loop's outputs and states, got {keep!r}"
+        )
+    check_names("keep", names, tuple(loop.outputs) + tuple(loop.states))
+    # An output is kept as an output (the paper's plant outputs its states v, r,
+    # psi); a name that only a state has is kept as a row of `states`.
+    outputs = tuple(k for k in loop.outputs if k in names)
+    states = tuple(k for k in loop.states if k in names and k not in loop.outputs)
+    return outputs, states
+
+
+def _chunk_size(chunk, n_runs, n_t):
+    """Runs per solve: `chunk`, or by default as many as CHUNK_POINTS allows."""
+    if chunk is None:
+        return max(1, min(n_runs, MAX_CHUNK, CHUNK_POINTS // n_t))
+    return min(check_count("chunk", chunk), n_runs)
+
+
+def _rows_of(arguments, runs):
+    """The per-run arguments of the runs `runs` (a slice) of the batch."""
+    def rows(value):
+        return value[runs] if isinstance(value, np.ndarray) and value.ndim == 1 else value
+
+    d = arguments["d"]
+    if callable(d):
+        def chunk_d(t):
+            return rows(np.asarray(d(t), dtype=float))
+    else:
+        chunk_d = rows(per_run("d", d))
+    return {"values": {k: rows(v) for k, v in arguments["values"].items()},
+            "reference": rows(arguments["reference"]), "d": chunk_d,
+            "d_amplitude": rows(arguments["d_amplitude"]),
+            "d_frequency": rows(arguments["d_frequency"])}
+
+
+def _solve_chunk(loop, times, state0, arguments, solver, per_run_tolerance, limit, first,
+                 sampled):
+    """States (n, nx, n_t), outputs and RHS evaluations of the runs of one solve.
+
+    `first` is the index in the batch of the chunk's first run (None for a
+    batch in one solve), so that errors name the run by its index in the batch.
+    """
+    values, reference = arguments["values"], arguments["reference"]
+    n_runs = state0.shape[1]
+    disturbance = disturbance_function(arguments["d"], arguments["d_amplitude"],
+                                       arguments["d_frequency"], n_runs, times[0])
     slot = [loop.inputs.index(u) if u in loop.inputs else None for u in ("psi_d", "d")]
     zeros = [0.0] * len(loop.inputs)
 
@@ -478,47 +623,50 @@ def simulate_batch(
             u[slot[1]] = disturbance(t)
         return u
 
-    steady = not callable(d) and not np.any(np.asarray(d_amplitude) != 0)
+    steady = not callable(arguments["d"]) and not np.any(arguments["d_amplitude"] != 0)
     if steady:  # inputs constant in time: one list for every call (blocks never mutate it)
         constant = inputs(times[0])
 
         def inputs(t):
             return constant
 
-    if period is None and delay != 0:
-        raise ValueError(f"delay = {delay!r} samples needs a sampling period; give period")
-    if period is not None:  # sampled-data control: simulation/sampled.py
+    if sampled is not None:
         from .sampled_batch import sampled_batch
 
-        parts = batch_parts(plant, controller, actuator, model=model, **options)
-        return sampled_batch(*parts, loop, name, times, period, delay, inputs, values, state0,
-                             {"method": method, "rtol": rtol, "atol": atol,
-                              "max_step": max_step}, tolerance == "per-run", limit)
+        parts, name, period, delay = sampled
+        res = sampled_batch(*parts, loop, name, times, period, delay, inputs, values, state0,
+                            solver, per_run_tolerance, limit, first=first)
+        return res.states, dict(res.outputs), res.nfev
+    offset = first or 0
     rhs = batch_derivatives(loop, n_runs, inputs, values)
-    scale = np.sqrt(n_runs) if tolerance == "per-run" else 1.0
+    scale = np.sqrt(n_runs) if per_run_tolerance else 1.0
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             sol = solve_ivp(
-                rhs, (times[0], times[-1]), state0.ravel(), method=method, t_eval=times,
-                rtol=rtol / scale, atol=atol / scale, max_step=max_step,
+                rhs, (times[0], times[-1]), state0.ravel(), method=solver["method"],
+                t_eval=times, rtol=solver["rtol"] / scale, atol=solver["atol"] / scale,
+                max_step=solver["max_step"],
             )
     except ModelRangeError as err:  # a block's equations left their range
         raise SimulationError(
             f"batched simulation: {err.reason}: a run left the model's range",
             times[0] if err.time is None else err.time, err.state,
         ) from err
+    labels = loop.states
     nx = len(labels)
     if sol.status != 0 or sol.y.shape[1] != times.size:
         last = sol.y[:, -1].reshape(nx, n_runs) if sol.y.size else state0
         run = int(np.argmax(np.nan_to_num(np.abs(last), nan=np.inf).max(axis=0)))
         raise SimulationError(
-            f"batched integration failed ({sol.message}); run {run} has the largest state",
+            f"batched integration failed ({sol.message}); run {offset + run} has the largest "
+            "state",
             sol.t[-1] if sol.t.size else times[0],
             dict(zip(labels, last[:, run].tolist(), strict=True)),
             hint="a perturbation or gains that make a loop diverge can cause this; "
             "check params and gains",
         )
     states = sol.y.reshape(nx, n_runs, times.size).transpose(1, 0, 2)
+    nfev = int(sol.nfev)
     with np.errstate(over="ignore", invalid="ignore"):
         outputs = _outputs(loop, times, states, values, reference, disturbance, steady)
     bad = beyond_limit(states, limit).any(axis=1)
@@ -528,13 +676,50 @@ def simulate_batch(
         run, k = np.unravel_index(int(np.argmax(bad.ravel())), bad.shape)
         good = max(k - 1, 0)
         raise SimulationError(
-            f"batched simulation: run {run} diverged (a state or output is non-finite or "
-            f"beyond {limit:g})",
+            f"batched simulation: run {offset + run} diverged (a state or output is non-finite "
+            f"or beyond {limit:g})",
             times[good], dict(zip(labels, states[run, :, good].tolist(), strict=True)),
             hint="the loop diverged; check params and gains",
         )
-    return BatchResult(time=times, states=states, outputs=outputs, state_labels=labels,
-                       controller=name, nfev=int(sol.nfev))
+    return states, outputs, nfev
+
+
+def _row_of(value, states):
+    """The index of the state whose row of `states` `value` is (a view), or None."""
+    for j in range(states.shape[1]):
+        row = states[:, j]
+        if (value.__array_interface__["data"][0] == row.__array_interface__["data"][0]
+                and value.strides == row.strides and value.shape == row.shape):
+            return j
+    return None
+
+
+def _assemble(result, runs, n_runs, states, outputs, kept_outputs, kept_states, labels, whole):
+    """Put what is kept of one chunk's `states` and `outputs` into `result`."""
+    if whole:  # one solve: its arrays are the result (kept ones copied, the rest freed)
+        if kept_outputs is None:
+            result["states"], result["outputs"] = states, outputs
+        else:
+            result["states"] = states[:, [labels.index(k) for k in kept_states]]
+            result["outputs"] = {k: np.array(outputs[k]) for k in kept_outputs}
+        return
+    rows = list(range(len(labels))) if kept_states is None else [
+        labels.index(k) for k in kept_states]
+    names = tuple(outputs) if kept_outputs is None else kept_outputs
+    if result["outputs"] is None:  # the first chunk: allocate the whole batch
+        n_t = states.shape[2]
+        result["states"] = np.empty((n_runs, len(rows), n_t))
+        result["outputs"] = {}
+        for k in names:
+            j = _row_of(outputs[k], states) if kept_outputs is None else None
+            # As in one solve, an output that is a state's row is a view of `states`.
+            result["outputs"][k] = (result["states"][:, j] if j is not None
+                                    else np.empty((n_runs, n_t), dtype=outputs[k].dtype))
+    result["states"][runs] = states[:, rows]
+    for k in names:
+        target = result["outputs"][k]
+        if kept_outputs is not None or _row_of(target, result["states"]) is None:
+            target[runs] = outputs[k]
 
 
 def _outputs(loop, times, states, values, reference, disturbance, steady=False):

@@ -226,10 +226,12 @@ def _divergence_event(limit):
 
 
 def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, options, n_runs,
-            limit, per_run=True):
+            limit, per_run=True, first=None):
     """The hybrid loop of `n_runs` runs: returns plant states on `times`, held
     controller outputs, states and inputs at the samples, the sample times and
-    the number of right-hand-side evaluations."""
+    the number of right-hand-side evaluations. `first` is the index of the
+    first run in a chunked batch (errors name runs by their index there)."""
+    named = n_runs > 1 or first is not None
     drives, measured, external = wiring
     samples = _sample_times(times[0], times[-1], period)
     nxp, nxc, n_t = len(side.states), len(ctrl.states), times.size
@@ -260,7 +262,7 @@ def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, option
             run = int(np.argmax(beyond_limit(cmd, limit).any(axis=0)))
             raise SimulationError(
                 f"the sampled controller's output passed the divergence bound {limit:g} "
-                f"at the sample {tk:.6g} s" + (f" in run {run}" if n_runs > 1 else ""),
+                f"at the sample {tk:.6g} s" + (f" in run {(first or 0) + run}" if named else ""),
                 tk, dict(zip(side.names, xp[:, run].tolist(), strict=True)),
                 hint="the loop diverged; check period, params and gains",
             )
@@ -304,7 +306,7 @@ def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, option
             raise SimulationError(
                 f"integration of the sampled loop failed between the samples at "
                 f"{t_a:.6g} and {t_b:.6g} s ({sol.message})"
-                + (f" in run {run}" if n_runs > 1 else ""),
+                + (f" in run {(first or 0) + run}" if named else ""),
                 t_a, dict(zip(side.names, xp[:, run].tolist(), strict=True)),
                 hint="the loop diverged: a period too long for the gains, or a "
                 "perturbation that makes the plant unstable; check period, params and gains",

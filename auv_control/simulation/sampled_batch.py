@@ -256,13 +256,13 @@ def simulate_sampled_batch(
 
 
 def _batch_run(side, ctrl, wiring, times, period, delay, signals, state0, run_params, options,
-               limit, n_runs, per_run=True):
+               limit, n_runs, per_run=True, first=None):
     """The batched hybrid loop from checked arguments (`state0` of shape (nx, N)):
     the result, the controller's states on `times` and the RHS evaluations."""
     nxp = len(side.states)
     states, held, cstates, _, samples, nfev = _hybrid(
         side, ctrl, wiring, times, period, signals, state0[:nxp], state0[nxp:], run_params,
-        options, n_runs, limit, per_run,
+        options, n_runs, limit, per_run, first,
     )
     drives = wiring[0]
     index = np.clip(np.searchsorted(samples, times * (1 + 1e-12) + 1e-12, side="right") - 1,
@@ -285,7 +285,8 @@ def _batch_run(side, ctrl, wiring, times, period, delay, signals, state0, run_pa
         run = int(np.argmax(beyond_limit(y, limit).any(axis=(0, 2))))
         raise SimulationError(
             f"the sampled loop's output passed the divergence bound {limit:g}"
-            + (f" in run {run}" if n_runs > 1 else ""), times[0],
+            + (f" in run {(first or 0) + run}" if n_runs > 1 or first is not None else ""),
+            times[0],
             dict(zip(side.names, state0[:nxp, run].tolist(), strict=True)),
             hint="the loop diverged; check period, params and gains",
         )
@@ -302,14 +303,15 @@ def _batch_run(side, ctrl, wiring, times, period, delay, signals, state0, run_pa
 
 def sampled_batch(
     plant, actuator, controller, loop, name, times, period, delay, inputs, values, state0,
-    solver, per_run, limit=DIVERGENCE_LIMIT,
+    solver, per_run, limit=DIVERGENCE_LIMIT, first=None,
 ):
     """The sampled-data loop of :func:`simulate_batch` (its `period` and `delay`).
 
     `plant`, `controller` and `actuator` are the resolved blocks, `loop` the
     continuous loop that :func:`simulate_batch` composed (for its names and
     input order), `inputs(t)` its inputs, `values` the per-run parameters,
-    `state0` of shape (nx, N) its initial states. Returns a ``BatchResult``
+    `state0` of shape (nx, N) its initial states, `first` the index of its
+    first run in a chunked batch (for the errors). Returns a ``BatchResult``
     with the loop's outputs (the commands held) and states (the controller's
     held between samples).
     """
@@ -326,7 +328,7 @@ def sampled_batch(
     buffer = np.zeros((len(ctrl.states) - (state0.shape[0] - len(side.states)), n_runs))
     result, cstates, nfev = _batch_run(
         side, ctrl, wiring, times, period, delay, signals, np.vstack([state0, buffer]),
-        {**loop.params, **values}, _solver(solver), limit, n_runs, per_run,
+        {**loop.params, **values}, _solver(solver), limit, n_runs, per_run, first,
     )
     n_block = state0.shape[0] - len(side.states)  # the controller's own states
     states = np.concatenate([result.states, cstates[:, :n_block]], axis=1)
