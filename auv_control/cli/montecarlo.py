@@ -10,7 +10,7 @@ from ..controllers.sliding_mode import CONTROLLERS
 from ..plotting.montecarlo import plot_envelope, plot_histograms
 from ..plotting.style import FIGURE_DPI
 from ..studies.metrics import METRIC_KEYS, METRIC_UNITS
-from ..studies.montecarlo import SAMPLERS, TAIL, monte_carlo
+from ..studies.montecarlo import CHUNK_SIZE, SAMPLERS, TAIL, monte_carlo
 from ..studies.output import OutputDir
 from .common import (
     Progress,
@@ -56,8 +56,9 @@ def register(subparsers):
                         help="final window of the steady-state error [s], at most half "
                         f"the horizon (default {TAIL:g})")
     add_workers_argument(parser, "the chunks")
-    parser.add_argument("--chunk-size", type=count, default=500,
-                        help="runs per batched solve (default 500)")
+    parser.add_argument("--chunk-size", type=count, default=None,
+                        help="runs per batched solve (default: even chunks of at most "
+                        f"{CHUNK_SIZE})")
     add_output_arguments(parser, DEFAULT_OUT)
     parser.set_defaults(func=run)
     return parser
@@ -151,7 +152,7 @@ def run(args):
     names = ["runs.csv", "summary.json", "summary.md", *figures.values()]
     out.check(names)  # refuse before the work, not after
 
-    chunks = math.ceil(args.n / args.chunk_size)
+    chunks = math.ceil(args.n / (args.chunk_size or CHUNK_SIZE))
     result = monte_carlo(
         args.n, box=args.box, sampler=args.sampler, seed=args.seed,
         controller=args.controller, scenario=args.scenario, tail=args.tail,

@@ -40,6 +40,11 @@ SAMPLERS = ("uniform", "corners", "lhs")
 #: Percentiles [%] of the heading envelope (with the min and max).
 PERCENTILES = (5.0, 25.0, 50.0, 75.0, 95.0)
 
+#: Most runs of a chunk by default: the cheapest per run of a batched solve here
+#: (at 500 runs the per-call overhead costs 1.5x; beyond, the per-run tolerance's
+#: extra steps outweigh what they share).
+CHUNK_SIZE = 2000
+
 #: Default convergence threshold [rad] on the final and steady-state |e1|.
 THRESHOLD = 0.01
 
@@ -109,7 +114,7 @@ class MonteCarloResult:
         The study's arguments (``n``, ``box``, ``sampler``, ``seed``,
         ``controller``, ``scenario`` (its name), ``coefficients``,
         ``duration`` [s], ``dt`` [s], ``tail`` [s], ``threshold`` [rad],
-        ``chunk_size``, ``psi_d`` [rad]).
+        ``chunk_size`` (the runs of the largest chunk), ``psi_d`` [rad]).
 
     Examples
     --------
@@ -351,7 +356,7 @@ def monte_carlo(
     n, box=0.2, sampler="uniform", seed=None, controller=None, scenario=None, *,
     plant=None, actuator=None, coefficients=None, model=None, duration=None, tail=TAIL,
     threshold=THRESHOLD,
-    executor=None, workers=None, chunk_size=500, keep_psi=None, grid=201,
+    executor=None, workers=None, chunk_size=None, keep_psi=None, grid=201,
     progress=None, period=None, delay=0,
 ):
     r"""Monte Carlo study of the heading loop over a box of plant coefficients.
@@ -432,10 +437,14 @@ def monte_carlo(
         Convenience: run on a ``ProcessPoolExecutor`` of this many processes,
         >= 1 (not together with `executor`).
     chunk_size : int, optional
-        Runs per batched solve, >= 1 (default 500). Memory per chunk is about
-        ``chunk_size * n_t * 100`` bytes, ``n_t`` the output times (641 for
-        20 s: some 30 MB at 500 runs); the results depend on it within the
-        solver's tolerance, and not at all on the executor.
+        Runs per batched solve, >= 1 (the last chunk holds the rest).
+        Default: ``n`` split into ``ceil(n / 2000)`` chunks as even as can
+        be, at most 2,000 runs each (the cheapest size
+        per run here); the layout depends on ``n`` alone, never on the
+        executor. Memory per chunk, in the process that simulates it, is
+        about ``chunk_size * n_t * 150`` bytes, ``n_t`` the output times
+        (641 for 20 s: some 190 MB at 2,000 runs); the results depend on it
+        within the solver's tolerance, and not at all on the executor.
     keep_psi : bool, optional
         Keep every run's heading on the coarse grid (``n * grid`` floats),
         which the envelope's percentiles need. Default: keep when
@@ -552,7 +561,8 @@ def monte_carlo(
         )
     seed = _check_seed(seed)
     threshold = check_real("threshold", threshold, positive=True)
-    chunk_size = check_count("chunk_size", chunk_size)
+    if chunk_size is not None:
+        chunk_size = check_count("chunk_size", chunk_size)
     grid = check_count("grid", grid)
     if grid < 2:
         raise ValueError(f"grid must be >= 2 points, got {grid}")
@@ -581,8 +591,10 @@ def monte_carlo(
         kwargs = {k: v for k, v in kwargs.items() if k not in ("a1", "a2", "beta", "eps", "law")}
         kwargs["controller"] = controller
     kwargs |= {"plant": plant, "actuator": actuator}
-    _, _, command = batch_loop(plant, kwargs["controller"], actuator, model=model,
-                               law=kwargs.get("law", "corrected"))
+    loop, _, command = batch_loop(plant, kwargs["controller"], actuator, model=model,
+                                  law=kwargs.get("law", "corrected"))
+    # What the metrics need of each run; simulate_batch drops the rest as it goes.
+    kwargs["keep"] = tuple(k for k in loop.outputs if k in ("psi", "e1", "s", command))
 
     factors = _sample_factors(n, k, box, sampler, seed)
     nominal = model.as_dict() if plant_block is None else dict(plant_block.params)
@@ -594,10 +606,10 @@ def monte_carlo(
 
     times = kwargs["T"]
     index = _nearest(times, np.linspace(times[0], times[-1], grid))
+    bounds = _chunk_bounds(n, chunk_size)
     tasks = [
-        (kwargs, {f: v[i:i + chunk_size] for f, v in params.items()}, model, index, keep_psi,
-         tail, command)
-        for i in range(0, n, chunk_size)
+        (kwargs, {f: v[a:b] for f, v in params.items()}, model, index, keep_psi, tail, command)
+        for a, b in zip(bounds[:-1], bounds[1:], strict=True)
     ]
     if workers is not None:
         with concurrent.futures.ProcessPoolExecutor(
@@ -645,13 +657,21 @@ def monte_carlo(
         "controller": kwargs["controller"] if named else block_of(controller).name,
         "scenario": setup["name"], "coefficients": list(coefficients),
         "duration": float(times[-1]), "dt": setup["dt"], "tail": tail, "threshold": threshold,
-        "chunk_size": chunk_size, "psi_d": kwargs["psi_d"], "period": period, "delay": delay,
+        "chunk_size": int(np.diff(bounds).max()), "psi_d": kwargs["psi_d"], "period": period,
+        "delay": delay,
     }
     return MonteCarloResult(
         coefficients=coefficients, factors=factors, params=params, metrics=metrics,
         final_error=final, converged=converged, diverged=diverged, summary=summary,
         envelope=envelope, psi=psi, settings=settings,
     )
+
+
+def _chunk_bounds(n, chunk_size):
+    """Indices where the chunks of `n` runs start, and `n`: from `n` and `chunk_size` only."""
+    if chunk_size is None:  # ceil(n / CHUNK_SIZE) chunks, as even as can be
+        return np.linspace(0, n, -(-n // CHUNK_SIZE) + 1).round().astype(int)
+    return np.append(np.arange(0, n, chunk_size), n)
 
 
 def _nearest(times, targets):
