@@ -15,7 +15,13 @@ state, so the executor cannot change a number. The machine's load average is
 printed before and after: on a shared machine the others' work lowers the
 efficiency, so run it on a quiet one.
 
+With ``--memory N`` it measures instead the peak resident memory (the kernel's
+``ru_maxrss``) of two fresh processes: ``monte_carlo(N, workers=2)`` (the parent's
+peak and the largest worker's) and ``simulate_batch`` of N runs over 20 s keeping only
+the heading on 101 output times (``keep=("psi",)``), beside the goal (2 GB).
+
 Run:  python benchmarks/bench_scale.py [-n 100000] [--out FILE]
+      python benchmarks/bench_scale.py --memory 1000000 [--out FILE]
       python benchmarks/bench_scale.py --quick   (CI: a tiny study, agreement only)
 
 With ``--out`` the same lines are also written to FILE; the docs include
@@ -26,15 +32,19 @@ import argparse
 import builtins
 import os
 import platform
+import resource
+import subprocess
 import sys
 import time
 
 import numpy as np
 
-from auv_control import monte_carlo
+from auv_control import SteeringParameters, monte_carlo, simulate_batch
 from auv_control.studies.metrics import METRIC_KEYS
+from auv_control.studies.worst_case import UNCERTAIN
 
 GOAL = 0.85
+MEMORY_GOAL = 2 * 1024**3  # bytes
 WORKERS = 2
 SEED = 0
 
@@ -65,22 +75,81 @@ def cpu_model():
     return platform.processor() or "unknown CPU"
 
 
+def peak_bytes(who):
+    """Peak resident memory [bytes] of this process or of its largest waited-for child."""
+    return resource.getrusage(who).ru_maxrss * 1024  # Linux reports KiB
+
+
+def child(kind, n):
+    """In a fresh process: run one job of N runs, print its peaks and what it keeps."""
+    start = time.perf_counter()
+    if kind == "study":
+        mc = monte_carlo(n, seed=SEED, workers=2)
+        per_run = (mc.factors.nbytes + mc.final_error.nbytes + mc.converged.nbytes
+                   + mc.diverged.nbytes + sum(v.nbytes for v in mc.params.values())
+                   + sum(v.nbytes for v in mc.metrics.values())) / n
+        what = (f"monte_carlo({n}, workers=2): result's per-run arrays {per_run:.0f} bytes/run, "
+                f"headings kept: {mc.psi is not None}")
+    else:
+        rng = np.random.default_rng(SEED)
+        p = SteeringParameters.paper()
+        params = {f: getattr(p, f) * (1 + 0.2 * (2 * rng.random(n) - 1)) for f in UNCERTAIN}
+        res = simulate_batch(np.linspace(0.0, 20.0, 101), params, x0=[0, 0, 1.0],
+                             keep=("psi",))
+        what = (f"simulate_batch({n} runs, 101 output times, keep=('psi',)): kept "
+                f"{res.psi.nbytes / 2**20:.0f} MiB")
+    builtins.print(f"{what}|{time.perf_counter() - start:.1f}|"
+                   f"{peak_bytes(resource.RUSAGE_SELF)}|{peak_bytes(resource.RUSAGE_CHILDREN)}")
+
+
+def memory(n, print):  # noqa: A002 - the benchmark's own print
+    header = f"{'process':<44} {'peak [MiB]':>11} {'goal [MiB]':>11}"
+    for kind in ("study", "batch"):
+        out = subprocess.run([sys.executable, __file__, "--child", kind, str(n)], check=True,
+                             capture_output=True, text=True).stdout.strip().splitlines()[-1]
+        what, wall, own, children = out.split("|")
+        print(f"{what} ({float(wall):.0f} s)")
+        if kind == "study":
+            print(header)
+            print("-" * len(header))
+        rows = [("the calling process", int(own))]
+        if kind == "study":
+            rows.append(("the largest worker", int(children)))
+        for label, peak in rows:
+            print(f"  {label:<42} {peak / 2**20:11.0f} {MEMORY_GOAL / 2**20:11.0f}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("-n", type=int, default=100_000, help="runs of the study")
     parser.add_argument("--quick", action="store_true",
                         help="a tiny study: check that the three agree, time nothing")
+    parser.add_argument("--memory", type=int, default=None, metavar="N",
+                        help="measure the peak memory of N runs instead")
+    parser.add_argument("--child", nargs=2, default=None, help=argparse.SUPPRESS)
     parser.add_argument("--out", default=None, help="also write the output to this file")
     args = parser.parse_args()
-    import distributed  # the optional extra: pip install auv-control[distributed]
-
-    n = 48 if args.quick else args.n
-    study = {"seed": SEED, "duration": 10.0, "chunk_size": 8} if args.quick else {"seed": SEED}
+    if args.child:
+        child(args.child[0], int(args.child[1]))
+        return 0
     lines = []
 
     def print(text=""):  # noqa: A001 - every line to stdout and to --out
         lines.append(text)
         builtins.print(text, flush=True)
+
+    if args.memory:
+        print(f"machine: {cpu_model()}, {os.cpu_count()} CPUs (nproc), "
+              f"Python {platform.python_version()}, NumPy {np.__version__}")
+        memory(args.memory, print)
+        if args.out:
+            with open(args.out, "w", encoding="utf-8") as stream:
+                stream.write("\n".join(lines) + "\n")
+        return 0
+    import distributed  # the optional extra: pip install auv-control[distributed]
+
+    n = 48 if args.quick else args.n
+    study = {"seed": SEED, "duration": 10.0, "chunk_size": 8} if args.quick else {"seed": SEED}
 
     print(f"machine: {cpu_model()}, {os.cpu_count()} CPUs (nproc), "
           f"load average {os.getloadavg()[0]:.1f} before, Python {platform.python_version()}, "
@@ -94,8 +163,11 @@ def main():
         tk, clustered = timed(monte_carlo, n, executor=client.get_executor(), **study)
     agree = same(serial, pooled) and same(serial, clustered)
     chunk = serial.settings["chunk_size"]
-    print(f"study: {n} runs in {-(-n // chunk)} chunks of {chunk}, seed {SEED}; "
-          f"serial, workers and dask results identical: {'yes' if agree else 'NO'}")
+    worst = serial.summary["worst_settling_time"]
+    print(f"study: {n} runs in chunks of at most {chunk}, seed {SEED}: "
+          f"{serial.summary['fraction_converged']:.1%} converged, worst settling time "
+          f"{worst['value']:.3f} s (run {worst['run']}); serial, workers and dask results "
+          f"identical: {'yes' if agree else 'NO'}")
     if not args.quick:
         print()
         header = (f"{'how':<28} {'wall [s]':>9} {'ms/run':>8} {'efficiency':>11} "

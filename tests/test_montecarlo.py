@@ -343,6 +343,16 @@ def test_workers_give_the_serial_results(serial):
     _assert_same(mc, serial)
 
 
+def test_default_chunks_depend_on_n_alone_so_workers_cannot_change_a_number():
+    # 4001 runs: ceil(4001 / 2000) = 3 chunks as even as can be (1334, 1333, 1334
+    # runs); the layout is the same on one, two or three workers, hence every bit.
+    kwargs = {"seed": 5, "coefficients": ("N_r", "I_z"), **SHORT}
+    one = monte_carlo(4001, **kwargs)
+    assert one.settings["chunk_size"] == 1334
+    for workers in (2, 3):
+        _assert_same(monte_carlo(4001, workers=workers, **kwargs), one)
+
+
 def test_dask_distributed_executor_gives_the_serial_results(serial):
     distributed = pytest.importorskip("distributed")
     with distributed.Client(n_workers=2, threads_per_worker=1, processes=False,
