@@ -58,10 +58,20 @@ def same(a, b):
                     for k in METRIC_KEYS))
 
 
-def timed(function, *args, **kwargs):
-    start = time.perf_counter()
-    result = function(*args, **kwargs)
-    return time.perf_counter() - start, result
+def children():
+    """CPU seconds of this process's reaped children (the pool's workers)."""
+    t = os.times()
+    return t.children_user + t.children_system
+
+
+def measured(function, workers_cpu=None):
+    """Wall seconds, CPU seconds of this process and of the workers, and the result."""
+    cpu0, w0, start = time.process_time(), workers_cpu() if workers_cpu else 0.0, \
+        time.perf_counter()
+    result = function()
+    wall = time.perf_counter() - start
+    workers = workers_cpu() - w0 if workers_cpu else 0.0
+    return wall, time.process_time() - cpu0, workers, result
 
 
 def cpu_model():
@@ -127,6 +137,8 @@ def main():
     parser.add_argument("--memory", type=int, default=None, metavar="N",
                         help="measure the peak memory of N runs instead")
     parser.add_argument("--child", nargs=2, default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="interleaved repetitions; the fastest of each is reported")
     parser.add_argument("--out", default=None, help="also write the output to this file")
     args = parser.parse_args()
     if args.child:
@@ -155,12 +167,19 @@ def main():
           f"load average {os.getloadavg()[0]:.1f} before, Python {platform.python_version()}, "
           f"NumPy {np.__version__}, dask.distributed {distributed.__version__}")
     monte_carlo(8, seed=SEED, duration=10.0)  # warm this process up (first-call costs)
-    t1, serial = timed(monte_carlo, n, **study)
-    tw, pooled = timed(monte_carlo, n, workers=WORKERS, **study)
+    runs = {"serial": [], "workers": [], "dask": []}
     with distributed.LocalCluster(n_workers=WORKERS, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
-        tk, clustered = timed(monte_carlo, n, executor=client.get_executor(), **study)
+        dask_cpu = lambda: sum(client.run(time.process_time).values())  # noqa: E731
+        for _ in range(1 if args.quick else args.repeat):  # interleaved; the least disturbed
+            runs["serial"].append(measured(lambda: monte_carlo(n, **study)))
+            runs["workers"].append(measured(lambda: monte_carlo(n, workers=WORKERS, **study),
+                                            children))
+            runs["dask"].append(measured(
+                lambda: monte_carlo(n, executor=client.get_executor(), **study), dask_cpu))
+    best = {k: min(v, key=lambda m: m[0]) for k, v in runs.items()}
+    (t1, *_, serial), (tw, *_, pooled), (tk, *_, clustered) = best.values()
     agree = same(serial, pooled) and same(serial, clustered)
     chunk = serial.settings["chunk_size"]
     worst = serial.summary["worst_settling_time"]
@@ -170,15 +189,19 @@ def main():
           f"identical: {'yes' if agree else 'NO'}")
     if not args.quick:
         print()
-        header = (f"{'how':<28} {'wall [s]':>9} {'ms/run':>8} {'efficiency':>11} "
-                  f"{'goal':>6}")
+        print(f"best of {args.repeat} interleaved repetition(s); CPU: seconds used by the "
+              "calling process (the dask scheduler's thread included) and by the workers")
+        header = (f"{'how':<28} {'wall [s]':>9} {'ms/run':>8} {'CPU calling':>12} "
+                  f"{'CPU workers':>12} {'efficiency':>11} {'goal':>6}")
         print(header)
         print("-" * len(header))
-        print(f"{'(1) serial':<28} {t1:9.2f} {1e3 * t1 / n:8.3f}")
-        for label, t in ((f"(w) workers={WORKERS}", tw),
-                         (f"(k) dask LocalCluster, {WORKERS}", tk)):
-            print(f"{label:<28} {t:9.2f} {1e3 * t / n:8.3f} {t1 / (WORKERS * t):10.1%} "
-                  f"{GOAL:6.0%}")
+        labels = ("(1) serial", f"(w) workers={WORKERS}", f"(k) dask LocalCluster, {WORKERS}")
+        for label, (wall, own, workers, _) in zip(labels, best.values(), strict=True):
+            line = (f"{label:<28} {wall:9.2f} {1e3 * wall / n:8.3f} {own:12.2f} "
+                    f"{workers:12.2f}")
+            if workers:
+                line += f" {t1 / (WORKERS * wall):10.1%} {GOAL:6.0%}"
+            print(line)
         print(f"load average {os.getloadavg()[0]:.1f} after")
     if args.out:
         with open(args.out, "w", encoding="utf-8") as stream:
