@@ -7,13 +7,15 @@ seed 0) is run three ways, in one run of this script:
 (w) with ``workers=2`` (a process pool that the call starts and stops): Tw;
 (k) on a dask ``LocalCluster`` of 2 worker processes, 1 thread each, started before
     the timing as an existing cluster would be (``executor=client.get_executor()``;
-    its workers import the package at their first chunk, inside the timing): Tk.
+    its workers import the package at their first chunk, inside the timing): Tk;
+(k2) the same call again on the same cluster, its workers warm.
 
-Parallel efficiency is T1 / (2 T2), wall-clock, beside the goal (85 %). The three
+Parallel efficiency is T1 / (2 T2), wall-clock, beside the goal (85 %). The
 results are checked identical (every metric, bitwise): the chunks carry no random
-state, so the executor cannot change a number. The machine's load average is
-printed before and after: on a shared machine the others' work lowers the
-efficiency, so run it on a quiet one.
+state, so the executor cannot change a number. The CPU seconds of the calling
+process and of the workers say what the parallel runs add to the serial work; the
+machine's load average is printed before and after: on a shared machine the
+others' work lowers the efficiency, so run it on a quiet one.
 
 With ``--memory N`` it measures instead the peak resident memory (the kernel's
 ``ru_maxrss``) of two fresh processes: ``monte_carlo(N, workers=2)`` (the parent's
@@ -39,10 +41,9 @@ import time
 
 import numpy as np
 
-from auv_control import SteeringParameters, monte_carlo, simulate_batch
-from auv_control.studies.metrics import METRIC_KEYS
-from auv_control.studies.worst_case import UNCERTAIN
-
+# The package is imported inside the functions, not here: dask's worker processes
+# start by importing this script (multiprocessing's spawn), and an existing
+# cluster's workers import the package only at their first chunk.
 GOAL = 0.85
 MEMORY_GOAL = 2 * 1024**3  # bytes
 WORKERS = 2
@@ -51,6 +52,8 @@ SEED = 0
 
 def same(a, b):
     """Whether two studies have bitwise the same per-run results."""
+    from auv_control.studies.metrics import METRIC_KEYS
+
     return (np.array_equal(a.factors, b.factors)
             and np.array_equal(a.diverged, b.diverged)
             and np.array_equal(a.final_error, b.final_error, equal_nan=True)
@@ -92,6 +95,9 @@ def peak_bytes(who):
 
 def child(kind, n):
     """In a fresh process: run one job of N runs, print its peaks and what it keeps."""
+    from auv_control import SteeringParameters, monte_carlo, simulate_batch
+    from auv_control.studies.worst_case import UNCERTAIN
+
     start = time.perf_counter()
     if kind == "study":
         mc = monte_carlo(n, seed=SEED, workers=2)
@@ -160,6 +166,8 @@ def main():
         return 0
     import distributed  # the optional extra: pip install auv-control[distributed]
 
+    from auv_control import monte_carlo
+
     n = 48 if args.quick else args.n
     study = {"seed": SEED, "duration": 10.0, "chunk_size": 8} if args.quick else {"seed": SEED}
 
@@ -167,7 +175,7 @@ def main():
           f"load average {os.getloadavg()[0]:.1f} before, Python {platform.python_version()}, "
           f"NumPy {np.__version__}, dask.distributed {distributed.__version__}")
     monte_carlo(8, seed=SEED, duration=10.0)  # warm this process up (first-call costs)
-    runs = {"serial": [], "workers": [], "dask": []}
+    runs = {"serial": [], "workers": [], "dask": [], "dask, again": []}
     with distributed.LocalCluster(n_workers=WORKERS, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
@@ -176,10 +184,12 @@ def main():
             runs["serial"].append(measured(lambda: monte_carlo(n, **study)))
             runs["workers"].append(measured(lambda: monte_carlo(n, workers=WORKERS, **study),
                                             children))
-            runs["dask"].append(measured(
-                lambda: monte_carlo(n, executor=client.get_executor(), **study), dask_cpu))
+            for key in ("dask", "dask, again"):  # the workers' first call, then warm
+                runs[key].append(measured(
+                    lambda: monte_carlo(n, executor=client.get_executor(), **study), dask_cpu))
     best = {k: min(v, key=lambda m: m[0]) for k, v in runs.items()}
-    (t1, *_, serial), (tw, *_, pooled), (tk, *_, clustered) = best.values()
+    t1, serial = best["serial"][0], best["serial"][-1]
+    pooled, clustered = best["workers"][-1], best["dask"][-1]
     agree = same(serial, pooled) and same(serial, clustered)
     chunk = serial.settings["chunk_size"]
     worst = serial.summary["worst_settling_time"]
@@ -190,15 +200,19 @@ def main():
     if not args.quick:
         print()
         print(f"best of {args.repeat} interleaved repetition(s); CPU: seconds used by the "
-              "calling process (the dask scheduler's thread included) and by the workers")
+              "calling process (the dask scheduler's thread included) and by the workers; "
+              "CPU/serial: the two over the serial run's CPU (the work the parallel run "
+              "adds, whatever the machine's load)")
         header = (f"{'how':<28} {'wall [s]':>9} {'ms/run':>8} {'CPU calling':>12} "
-                  f"{'CPU workers':>12} {'efficiency':>11} {'goal':>6}")
+                  f"{'CPU workers':>12} {'CPU/serial':>11} {'efficiency':>11} {'goal':>6}")
         print(header)
         print("-" * len(header))
-        labels = ("(1) serial", f"(w) workers={WORKERS}", f"(k) dask LocalCluster, {WORKERS}")
+        labels = ("(1) serial", f"(w) workers={WORKERS}", f"(k) dask, {WORKERS} workers",
+                  "(k2) dask, the same again")
+        cpu1 = best["serial"][1]
         for label, (wall, own, workers, _) in zip(labels, best.values(), strict=True):
             line = (f"{label:<28} {wall:9.2f} {1e3 * wall / n:8.3f} {own:12.2f} "
-                    f"{workers:12.2f}")
+                    f"{workers:12.2f} {(own + workers) / cpu1:11.2f}")
             if workers:
                 line += f" {t1 / (WORKERS * wall):10.1%} {GOAL:6.0%}"
             print(line)
