@@ -223,12 +223,15 @@ The 6-DOF REMUS 100
    plot_heading_step
 """
 
-from ._namespace import public_names
+from ._namespace import lazy_namespace
 from ._version import __version__ as __version__
 
 # One line per subpackage, in layer order (each imports only those above it);
 # the public namespace is the union of their ``__all__``. The command line
-# (``auv_control.cli``) is not part of it.
+# (``auv_control.cli``) is not part of it. None is imported here: each name
+# imports its subpackage when first used (``__all__`` is read from the
+# sources), so that ``import auv_control`` loads no python-control, scipy or
+# matplotlib.
 _SUBPACKAGES = (
     "blocks",
     "vehicles",
@@ -239,4 +242,4 @@ _SUBPACKAGES = (
     "studies",
 )
 
-__all__ = public_names(__name__, _SUBPACKAGES, globals())
+__getattr__, __dir__ = lazy_namespace(__name__, _SUBPACKAGES, globals())

@@ -6,6 +6,8 @@ import sys
 import pytest
 
 from auv_control.cli.common import Progress, _duration
+from auv_control.simulation.response import SimulationError
+from auv_control.studies.output import OutputError
 
 _cli = importlib.import_module("auv_control.cli.app")
 
@@ -54,8 +56,8 @@ class _Boom:
         (KeyboardInterrupt(), 130, "auv-control: interrupted"),
         (ValueError("eps must be > 0, got -1.0"), 2, "auv-control: error: eps must be > 0"),
         (TypeError("T must be a number"), 2, "auv-control: error: T must be"),
-        (_cli.OutputError("x.csv was not written by auv-control"), 2, "x.csv was not"),
-        (_cli.SimulationError("diverged", 1.0, {}), 1, "simulation failed: diverged at t = 1"),
+        (OutputError("x.csv was not written by auv-control"), 2, "x.csv was not"),
+        (SimulationError("diverged", 1.0, {}), 1, "simulation failed: diverged at t = 1"),
     ],
 )
 def test_failures_become_exit_codes_and_one_line(monkeypatch, capsys, exception, status, text):
@@ -63,6 +65,28 @@ def test_failures_become_exit_codes_and_one_line(monkeypatch, capsys, exception,
     assert _cli.main(["boom"]) == status
     err = capsys.readouterr().err
     assert text in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("copy", "source"),
+    [
+        ("cli.common.FORMATS", "studies.output.FORMATS"),
+        ("cli.common.SLIDING_MODE_CONTROLLERS", "controllers.sliding_mode.CONTROLLERS"),
+        ("cli.montecarlo.SAMPLERS", "studies.montecarlo.SAMPLERS"),
+        ("cli.montecarlo.TAIL", "studies.montecarlo.TAIL"),
+        ("cli.remus.DEFAULT_OUT", "studies.remus.DEFAULT_OUT"),
+        ("cli.reproduce.DEFAULT_OUT", "studies.reproduce.DEFAULT_OUT"),
+        ("cli.remus6dof.BOX_GROUP_NAMES", "studies.remus6dof.BOX_GROUPS"),
+    ],
+)
+def test_what_the_parsers_show_is_the_studies_own(copy, source):
+    # The parsers import no study (tests/test_imports.py), so they hold copies.
+    def value(path):
+        module, name = path.rsplit(".", 1)
+        value = getattr(importlib.import_module(f"auv_control.{module}"), name)
+        return tuple(value) if isinstance(value, dict) else value
+
+    assert value(copy) == value(source)
 
 
 def test_python_dash_m_runs_the_command_line():

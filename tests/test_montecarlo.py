@@ -248,7 +248,8 @@ def test_metrics_equal_those_of_the_reproduction_run():
 def test_constants_are_defined_once():
     assert _montecarlo.UNCERTAIN is _scenarios.UNCERTAIN
     assert _montecarlo.CONTROLLERS is _batch.CONTROLLERS
-    assert _cmd_montecarlo.CONTROLLERS is _batch.CONTROLLERS
+    # The command line's copy (its parser imports no study): the same names.
+    assert _cmd_montecarlo.SLIDING_MODE_CONTROLLERS == tuple(_batch.CONTROLLERS)
     assert _scenarios.CONTROLLERS is _batch.CONTROLLERS is _controllers.CONTROLLERS
 
 

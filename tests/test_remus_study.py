@@ -57,7 +57,7 @@ def test_remus_study_and_command_write_figures_metrics_report(tmp_path, monkeypa
     assert header.endswith("peak_fin_deg,peak_fin_rate_deg_s,fraction_at_limit")
     # The command runs the same study (replaced here by a stub: one run is enough).
     calls = []
-    monkeypatch.setattr("auv_control.cli.remus.remus_study",
+    monkeypatch.setattr("auv_control.studies.remus.remus_study",
                         lambda out, fmt, force: calls.append((out, fmt, force)) or result)
     assert main(["remus", "--out", str(tmp_path / "b"), "--format", "svg"]) == 0
     assert calls == [(str(tmp_path / "b"), "svg", False)]

@@ -4,17 +4,9 @@ import csv
 import io
 import textwrap
 
-import matplotlib.pyplot as plt
 import numpy as np
 
-from ..analysis.loops import complementary_sensitivity, loop_transfer, sensitivity
-from ..analysis.stability import Margins, margins
-from ..controllers.sliding_mode import CONTROLLERS
-from ..plotting.analysis import bode_margins_plot, nyquist_plot, sensitivity_plot
-from ..plotting.style import FIGURE_DPI
-from ..studies.output import OutputDir
-from ..vehicles.plant import steering_plant
-from .common import add_output_arguments
+from .common import SLIDING_MODE_CONTROLLERS, add_output_arguments
 
 __all__: list[str] = []
 
@@ -31,7 +23,7 @@ def register(subparsers):
         "Nyquist plot, the magnitudes of S and T, and margins.csv; print the margins.",
     )
     parser.add_argument(
-        "--controller", choices=tuple(CONTROLLERS), default="smc",
+        "--controller", choices=SLIDING_MODE_CONTROLLERS, default="smc",
         help="sliding-mode controller: smc (a1=1, beta=20, eps=0.5) or ismc "
         "(also a2=0.25); default smc",
     )
@@ -44,7 +36,7 @@ def _table(controller, m):
     rows = []
     for name, value in m.as_dict().items():
         rows.append({"controller": controller, "at": "tau", "quantity": name,
-                     "value": value, "unit": Margins.UNITS[name]})
+                     "value": value, "unit": m.UNITS[name]})
     return rows
 
 
@@ -58,6 +50,16 @@ def _format(value, digits=6):
 
 def run(args):
     """Run ``analyze`` with parsed arguments; return the exit status."""
+    import matplotlib.pyplot as plt
+
+    from ..analysis.loops import complementary_sensitivity, loop_transfer, sensitivity
+    from ..analysis.stability import margins
+    from ..controllers.sliding_mode import CONTROLLERS
+    from ..plotting.analysis import bode_margins_plot, nyquist_plot, sensitivity_plot
+    from ..plotting.style import FIGURE_DPI
+    from ..studies.output import OutputDir
+    from ..vehicles.plant import steering_plant
+
     out = OutputDir(args.out, force=args.force, command="analyze")
     names = [f"{figure}.{args.format}" for figure in FIGURES] + ["margins.csv"]
     out.check(names)  # refuse foreign files before any work

@@ -8,20 +8,21 @@ failures into one-line messages:
 - a user's mistake (bad argument, bad value, unusable output folder): exit 2;
 - a failed simulation: exit 1;
 - Ctrl-C: exit 130.
+
+Building the parser imports no study (no python-control, scipy or matplotlib):
+a command imports what it runs when it runs, so ``auv-control --help`` and
+``auv-control <command> --help`` are quick.
 """
 
 import sys
 
 from .._version import __version__
-from ..simulation.response import SimulationError
-from ..studies.output import OutputError
 from .common import UsageError, _Parser
 
 __all__: list[str] = []
 
 
 def _commands():
-    # Imported here so that ``auv-control --help`` stays quick.
     from . import analyze, compare, montecarlo, remus, remus6dof, reproduce, sampled
 
     return (reproduce, montecarlo, analyze, remus, remus6dof, compare, sampled)
@@ -56,12 +57,22 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("auv-control: interrupted", file=sys.stderr)
         return 130
-    except (UsageError, OutputError, ValueError, TypeError) as exc:
+    except (UsageError, ValueError, TypeError) as exc:
         print(f"auv-control: error: {exc}", file=sys.stderr)
         return 2
-    except SimulationError as exc:
-        print(f"auv-control: simulation failed: {exc}", file=sys.stderr)
-        return 1
+    except Exception as exc:
+        # A study's own failures: imported here, not at the top, so that
+        # building the parser imports no study (a command that raised them has).
+        from ..simulation.response import SimulationError
+        from ..studies.output import OutputError
+
+        if isinstance(exc, OutputError):
+            print(f"auv-control: error: {exc}", file=sys.stderr)
+            return 2
+        if isinstance(exc, SimulationError):
+            print(f"auv-control: simulation failed: {exc}", file=sys.stderr)
+            return 1
+        raise
 
 
 def run():

@@ -1,4 +1,9 @@
-"""What the commands share: the parser class, the usage error and the output options."""
+"""What the commands share: the parser class, the usage error and the output options.
+
+The parsers import no study (see ``app.py``): the few values of the studies
+that they show are copied here and in the command modules, each checked
+against its source by ``tests/test_cli.py``.
+"""
 
 import argparse
 import math
@@ -6,9 +11,13 @@ import os
 import sys
 import time
 
-from ..studies.output import FORMATS
-
 __all__: list[str] = []
+
+#: Figure formats, ``studies.output.FORMATS``.
+FORMATS = ("png", "pdf", "svg")
+
+#: The sliding-mode controllers by name, the keys of ``controllers.sliding_mode.CONTROLLERS``.
+SLIDING_MODE_CONTROLLERS = ("smc", "ismc")
 
 
 class UsageError(Exception):

@@ -3,17 +3,6 @@
 import csv
 import io
 
-import matplotlib.pyplot as plt
-
-from ..plotting.compare import plot_compare
-from ..studies.compare import (
-    COMPARE_METRICS,
-    DEFAULT_WINDOW,
-    compare,
-    compare_controllers,
-    compare_markdown,
-)
-from ..studies.output import OutputDir
 from .common import Progress, UsageError, add_output_arguments, positive, seed
 
 __all__: list[str] = []
@@ -58,11 +47,15 @@ def _controllers(text):
             f"--controllers must be a comma-separated list of distinct names from "
             f"{', '.join(CONTROLLER_NAMES)}; got {text!r}"
         )
+    from ..studies.compare import compare_controllers
+
     tuned = compare_controllers()
     return {name: tuned[name] for name in names}
 
 
 def _csv(result):
+    from ..studies.compare import COMPARE_METRICS
+
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(["controller", "scenario", "metric", "value", "unit"])
@@ -76,6 +69,12 @@ def _csv(result):
 
 def run(args):
     """Run ``compare`` with parsed arguments; return the exit status."""
+    import matplotlib.pyplot as plt
+
+    from ..plotting.compare import plot_compare
+    from ..studies.compare import DEFAULT_WINDOW, compare, compare_markdown
+    from ..studies.output import OutputDir
+
     controllers = _controllers(args.controllers)
     if args.duration <= DEFAULT_WINDOW:
         raise UsageError(f"--duration must exceed the 4 pi s final window of the steady "

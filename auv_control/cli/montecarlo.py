@@ -6,13 +6,8 @@ import sys
 
 import numpy as np
 
-from ..controllers.sliding_mode import CONTROLLERS
-from ..plotting.montecarlo import plot_envelope, plot_histograms
-from ..plotting.style import FIGURE_DPI
-from ..studies.metrics import METRIC_KEYS, METRIC_UNITS
-from ..studies.montecarlo import SAMPLERS, TAIL, monte_carlo
-from ..studies.output import OutputDir
 from .common import (
+    SLIDING_MODE_CONTROLLERS,
     Progress,
     add_output_arguments,
     add_workers_argument,
@@ -25,6 +20,10 @@ from .common import (
 __all__: list[str] = []
 
 DEFAULT_OUT = "auv_control_montecarlo"
+
+#: ``studies.montecarlo.SAMPLERS`` and ``TAIL`` [s], as the parser shows them (see ``common``).
+SAMPLERS = ("uniform", "corners", "lhs")
+TAIL = 5.0
 
 
 def register(subparsers):
@@ -46,7 +45,7 @@ def register(subparsers):
     parser.add_argument("--sampler", choices=SAMPLERS, default="uniform",
                         help="uniform in the box, its corners, or a Latin hypercube "
                         "(default uniform)")
-    parser.add_argument("--controller", choices=CONTROLLERS, default=None,
+    parser.add_argument("--controller", choices=SLIDING_MODE_CONTROLLERS, default=None,
                         help="controller (default smc, or the scenario's)")
     parser.add_argument("--scenario", default=None, metavar="NAME",
                         help="a scenario of 'auv-control reproduce' (its initial state, "
@@ -77,6 +76,8 @@ def _plain(value):
 
 
 def _markdown(result):
+    from ..studies.metrics import METRIC_KEYS, METRIC_UNITS
+
     s, summary = result.settings, result.summary
     lines = [
         f"# Monte Carlo study: {s['controller'].upper()}, {s['n']} runs",
@@ -146,6 +147,13 @@ def _worst_text(result, key, spec):
 
 def run(args):
     """Run the study of the parsed `args` and write its files; return 0."""
+    import matplotlib.pyplot as plt
+
+    from ..plotting.montecarlo import plot_envelope, plot_histograms
+    from ..plotting.style import FIGURE_DPI
+    from ..studies.montecarlo import monte_carlo
+    from ..studies.output import OutputDir
+
     out = OutputDir(args.out, force=args.force, command="montecarlo")
     figures = {"envelope": f"envelope.{args.format}", "histograms": f"histograms.{args.format}"}
     names = ["runs.csv", "summary.json", "summary.md", *figures.values()]
@@ -165,8 +173,6 @@ def run(args):
     )
     out.write_text("summary.md", _markdown(result))
     for name, plot in (("envelope", plot_envelope), ("histograms", plot_histograms)):
-        import matplotlib.pyplot as plt
-
         fig = plot(result)
         try:
             out.save_figure(figures[name], fig, dpi=FIGURE_DPI)

@@ -1,9 +1,11 @@
 """``auv-control remus``: REMUS 100 heading steps through the rudder: figures, metrics, report."""
 
-from ..studies.remus import DEFAULT_OUT, remus_study
 from .common import add_output_arguments
 
 __all__: list[str] = []
+
+#: ``studies.remus.DEFAULT_OUT``, as the parser shows it (see ``common``).
+DEFAULT_OUT = "auv_control_remus"
 
 
 def register(subparsers):
@@ -25,6 +27,8 @@ def register(subparsers):
 
 def run(args):
     """Run ``remus`` with parsed arguments; return the exit status."""
+    from ..studies.remus import remus_study
+
     result = remus_study(args.out, fmt=args.fmt, force=args.force)
     print(f"wrote {len(result['files'])} files to {args.out}:")
     for path in result["files"]:

@@ -4,20 +4,17 @@ import argparse
 import io
 import math
 
-import matplotlib.pyplot as plt
 import numpy as np
 
-from ..controllers.remus6dof_autopilot import remus6dof_heading_controller
-from ..plotting.remus6dof import plot_heading_step
-from ..studies.output import OutputDir
-from ..studies.remus6dof import BOX_GROUPS, remus6dof_heading_step
-from ..studies.remus6dof_metrics import HEADING_STEP_UNITS, heading_step_metrics
 from .common import Progress, UsageError, _number, add_output_arguments, positive
 
 __all__: list[str] = []
 
 DEFAULT_OUT = "auv_control_remus6dof"
 DEFAULT_STEPS = (30.0, 90.0)
+
+#: The keys of ``studies.remus6dof.BOX_GROUPS``, as the parser counts them (see ``common``).
+BOX_GROUP_NAMES = ("lift", "damping", "rudder", "cross-flow")
 
 
 def _degrees(text):
@@ -44,10 +41,10 @@ def register(subparsers):
         description="Fly the interim sliding-mode rudder autopilot and the depth PID on "
         "Prestero's 6-DOF REMUS 100 from its straight, level trim, for each heading step, "
         "beside the same autopilot on the steering plane (the prediction) and the "
-        f"{2 ** len(BOX_GROUPS)} corners of a box over {len(BOX_GROUPS)} groups of steering "
-        "coefficients (the controller keeps the "
-        "nominal model). Writes one figure per step, metrics.csv (one row per run: the "
-        "nominal vehicle, then the corners) and report.md; prints one line per file.",
+        f"{2 ** len(BOX_GROUP_NAMES)} corners of a box over {len(BOX_GROUP_NAMES)} groups of "
+        "steering coefficients (the controller keeps the nominal model). Writes one figure "
+        "per step, metrics.csv (one row per run: the nominal vehicle, then the corners) "
+        "and report.md; prints one line per file.",
     )
     parser.add_argument(
         "--step", metavar="DEG", type=_degrees, nargs="+", dest="steps",
@@ -72,12 +69,16 @@ def _label(step):
 
 
 def _column(key):
+    from ..studies.remus6dof_metrics import HEADING_STEP_UNITS
+
     unit = HEADING_STEP_UNITS[key].replace("/", "_per_")
     return f"{key}_{unit}"
 
 
 def _csv(metrics):
     """metrics.csv: one row per (step, run), every number's unit in its header."""
+    from ..studies.remus6dof_metrics import HEADING_STEP_UNITS
+
     buffer = io.StringIO()
     factor_keys = [key for key in next(iter(metrics.values())) if key.startswith("factor_")]
     header = ["step_deg", "run", *factor_keys, *map(_column, HEADING_STEP_UNITS)]
@@ -98,6 +99,8 @@ def _range(values, digits):
 
 
 def _markdown(args, metrics, figures, gains):
+    from ..studies.remus6dof import BOX_GROUPS
+
     corners = args.box > 0
     lines = [
         "# Heading steps on the 6-DOF REMUS 100",
@@ -162,6 +165,14 @@ def _markdown(args, metrics, figures, gains):
 
 def run(args):
     """Run ``remus6dof`` with parsed arguments; return the exit status."""
+    import matplotlib.pyplot as plt
+
+    from ..controllers.remus6dof_autopilot import remus6dof_heading_controller
+    from ..plotting.remus6dof import plot_heading_step
+    from ..studies.output import OutputDir
+    from ..studies.remus6dof import remus6dof_heading_step
+    from ..studies.remus6dof_metrics import heading_step_metrics
+
     steps = list(args.steps)
     labels = [_label(s) for s in steps]
     repeated = sorted({label for label in labels if labels.count(label) > 1}, key=labels.index)

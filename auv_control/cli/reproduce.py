@@ -2,10 +2,12 @@
 
 import textwrap
 
-from ..studies.reproduce import DEFAULT_OUT, TABLE_WIDTH, reproduce
 from .common import add_output_arguments, add_workers_argument
 
 __all__: list[str] = []
+
+#: ``studies.reproduce.DEFAULT_OUT``, as the parser shows it (see ``common``).
+DEFAULT_OUT = "auv_control_results"
 
 
 def register(subparsers):
@@ -50,6 +52,8 @@ def run(args):
     """Run ``reproduce`` with parsed arguments; return the exit status."""
     if args.list:
         return _list()
+    from ..studies.reproduce import TABLE_WIDTH, reproduce
+
     result = reproduce(
         args.out, fmt=args.fmt, scenarios=args.scenarios, force=args.force, workers=args.workers
     )

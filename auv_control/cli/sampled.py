@@ -4,16 +4,9 @@ import argparse
 import csv
 import io
 
-import matplotlib.pyplot as plt
 import numpy as np
 
-from ..analysis.sampled import chatter_amplitude, chatter_bound, chatter_threshold, sampled_loop
-from ..controllers.sliding_mode import CONTROLLERS
-from ..plotting.sampled import plot_sampled_responses
-from ..simulation.hybrid import simulate_sampled
-from ..studies.output import OutputDir
-from ..vehicles.plant import steering_plant
-from .common import _number, add_output_arguments, positive
+from .common import SLIDING_MODE_CONTROLLERS, _number, add_output_arguments, positive
 
 __all__: list[str] = []
 
@@ -45,7 +38,7 @@ def register(subparsers):
                         help="sampling period [s] (default: 0.05, 20 Hz)")
     parser.add_argument("--delay", metavar="N", type=delay_samples, default=0,
                         help="computation delay [samples] (default: 0)")
-    parser.add_argument("--controller", choices=tuple(CONTROLLERS), default="smc",
+    parser.add_argument("--controller", choices=SLIDING_MODE_CONTROLLERS, default="smc",
                         help="sliding-mode controller, paper gains (default: smc)")
     parser.add_argument("--duration", metavar="S", type=positive, default=10.0,
                         help=f"simulated time [s], >= {2 * WINDOW:g} (default: 10)")
@@ -56,6 +49,20 @@ def register(subparsers):
 
 def run(args):
     """Run ``sampled`` with parsed arguments; return the exit status."""
+    import matplotlib.pyplot as plt
+
+    from ..analysis.sampled import (
+        chatter_amplitude,
+        chatter_bound,
+        chatter_threshold,
+        sampled_loop,
+    )
+    from ..controllers.sliding_mode import CONTROLLERS
+    from ..plotting.sampled import plot_sampled_responses
+    from ..simulation.hybrid import simulate_sampled
+    from ..studies.output import OutputDir
+    from ..vehicles.plant import steering_plant
+
     if args.duration < 2 * WINDOW:
         raise ValueError(f"--duration must be >= {2 * WINDOW:g} s, got {args.duration:g}")
     out = OutputDir(args.out, force=args.force, command="sampled")
