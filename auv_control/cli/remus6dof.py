@@ -68,11 +68,8 @@ def _label(step):
     return f"{step:g}"
 
 
-def _column(key):
-    from ..studies.remus6dof_metrics import HEADING_STEP_UNITS
-
-    unit = HEADING_STEP_UNITS[key].replace("/", "_per_")
-    return f"{key}_{unit}"
+def _column(key, unit):
+    return f"{key}_{unit.replace('/', '_per_')}"
 
 
 def _csv(metrics):
@@ -81,7 +78,8 @@ def _csv(metrics):
 
     buffer = io.StringIO()
     factor_keys = [key for key in next(iter(metrics.values())) if key.startswith("factor_")]
-    header = ["step_deg", "run", *factor_keys, *map(_column, HEADING_STEP_UNITS)]
+    header = ["step_deg", "run", *factor_keys,
+              *(_column(key, unit) for key, unit in HEADING_STEP_UNITS.items())]
     buffer.write(",".join(header) + "\n")
     for step, table in metrics.items():
         for i in range(len(table["final_heading"])):
