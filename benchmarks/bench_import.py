@@ -136,8 +136,8 @@ def main():
         best, median = figures[label]
         verdict = ""
         if goal is not None:
-            verdict = (f"< {goal:g} s: {'met' if median < goal else 'NOT met'} "
-                       f"(median {median / goal:.2f} of it)")
+            verdict = (f"< {goal:g} s, {'met' if median < goal else 'NOT met'}: "
+                       f"{median / goal:.2f} of it")
         rows.append(f"{label:<{width}}  {best:8.3f}  {median:10.3f}  "
                     f"{median / reference:16.2f}  {verdict}".rstrip())
     print(rows[0])

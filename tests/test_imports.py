@@ -47,6 +47,12 @@ def test_dir_lists_every_public_name_and_subpackage():
     assert "__version__" in listed
 
 
+def test_star_import_gives_every_public_name():
+    namespace = {}
+    exec("from auv_control import *", namespace)
+    assert set(namespace) - {"__builtins__"} == set(auv_control.__all__)
+
+
 def test_an_unknown_name_is_an_attribute_error():
     with pytest.raises(AttributeError, match="module 'auv_control' has no attribute 'simulat'"):
         auv_control.simulat  # noqa: B018
