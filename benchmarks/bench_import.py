@@ -1,8 +1,10 @@
 """Benchmark: how long ``import auv_control`` and ``auv-control --help`` take, beside the goal.
 
 Each figure is a whole fresh interpreter (``python -c ...``), started by this
-script, its wall time measured from outside: the minimum and the median of
-``--repeat`` runs after one warm-up run. Measured in the same run:
+script and measured from outside, ``--repeat`` runs after one warm-up run: the
+minimum and the median of its wall time (what a user waits, the goal's
+measure) and the median of its CPU time (user + system, which depends less on
+what else the machine runs). Measured in the same run:
 
 - the interpreter alone (``python -c pass``), the floor under every figure;
 - ``import auv_control`` and ``auv-control --help`` (``python -m auv_control
@@ -30,6 +32,7 @@ import importlib.metadata
 import json
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -71,16 +74,24 @@ def environment():
     return env
 
 
-def wall_times(arguments, repeat, env):
-    """Wall seconds of `repeat` fresh interpreters running `arguments`, after one warm-up."""
-    times = []
+def run_times(arguments, repeat, env):
+    """Wall and CPU seconds of `repeat` fresh interpreters running `arguments`, after a warm-up.
+
+    The CPU time (user + system, from the operating system's account of the
+    finished child) hardly depends on what else the machine runs; the wall
+    time is what a user waits.
+    """
+    wall, cpu = [], []
     for k in range(repeat + 1):
+        used = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         subprocess.run([sys.executable, *arguments], env=env, check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         if k:
-            times.append(time.perf_counter() - start)
-    return times
+            wall.append(time.perf_counter() - start)
+            now = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu.append(now.ru_utime - used.ru_utime + now.ru_stime - used.ru_stime)
+    return wall, cpu
 
 
 def heavy_modules(code, env):
@@ -122,23 +133,24 @@ def main():
           f"load average {os.getloadavg()[0]:.1f}, Python {platform.python_version()}, "
           f"python-control {version('control')}, NumPy {version('numpy')}, "
           f"SciPy {version('scipy')}, Matplotlib {version('matplotlib')}")
-    print(f"each figure: a fresh interpreter, wall time, min and median of {repeat} runs "
-          "after a warm-up")
+    print(f"each figure: a fresh interpreter, {repeat} runs after a warm-up; wall time min "
+          "and median, CPU time (user + system) median; the ratio: of the wall medians")
     print()
     width = max(len(label) for label, _, _ in CASES)
-    rows = [f"{'':<{width}}  {'min [s]':>8}  {'median [s]':>10}  {'/ import control':>16}  goal"]
+    rows = [f"{'':<{width}}  {'wall [s]: min':>13}  {'median':>6}  {'cpu [s]':>7}  "
+            f"{'/ import control':>16}  goal (wall median)"]
     figures = {}
     for label, arguments, _ in CASES:
-        times = wall_times(arguments, repeat, env)
-        figures[label] = (min(times), statistics.median(times))
+        wall, cpu = run_times(arguments, repeat, env)
+        figures[label] = (min(wall), statistics.median(wall), statistics.median(cpu))
     reference = figures["import control (the reference)"][1]
     for label, _, goal in CASES:
-        best, median = figures[label]
+        best, median, cpu = figures[label]
         verdict = ""
         if goal is not None:
             verdict = (f"< {goal:g} s, {'met' if median < goal else 'NOT met'}: "
                        f"{median / goal:.2f} of it")
-        rows.append(f"{label:<{width}}  {best:8.3f}  {median:10.3f}  "
+        rows.append(f"{label:<{width}}  {best:13.3f}  {median:6.3f}  {cpu:7.3f}  "
                     f"{median / reference:16.2f}  {verdict}".rstrip())
     print(rows[0])
     print("-" * max(map(len, rows)))
