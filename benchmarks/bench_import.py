@@ -19,7 +19,9 @@ auv_control`` nor ``auv-control --help`` loads python-control, scipy,
 matplotlib or numba; ``--quick`` (two runs each) is that check with rough
 figures, for CI.
 
-Run:  python benchmarks/bench_import.py [--repeat 9] [--quick] [--out FILE]
+Run (Linux or macOS: the CPU times come from ``resource``):
+
+    python benchmarks/bench_import.py [--repeat 9] [--quick] [--out FILE]
 
 The package imported is this checkout's (its folder goes first on the
 subprocesses' ``PYTHONPATH``). With ``--out`` the same lines are also written
