@@ -19,14 +19,19 @@ and the batched simulator call these; nothing else writes the law again.
 import numpy as np
 
 from .._validation import check_choice
+from ..vehicles.actuators import clip
 from ..vehicles.dynamics import yaw_inertia, yaw_moment
 from ..vehicles.remus import remus_yaw_acceleration
 
 __all__ = ["sliding_mode_law", "heading_error", "desired_yaw_acceleration", "fin_sliding_mode_law"]
 
+
+def _sat(x):
+    return clip(x, -1.0, 1.0)
+
+
 #: Boundary-layer functions: the paper's saturation, or a smooth tanh.
-#: (``minimum(maximum(x, -1), 1)`` is ``clip(x, -1, 1)``, without clip's overhead on scalars.)
-BOUNDARY_LAYERS = {"sat": lambda x: np.minimum(np.maximum(x, -1.0), 1.0), "tanh": np.tanh}
+BOUNDARY_LAYERS = {"sat": _sat, "tanh": np.tanh}
 
 #: Variants of the law. ``(scale_f, sign, cancel_integral)``: whether the yaw
 #: inertia multiplies ``f`` as printed, the sign of the switching term, and

@@ -1,10 +1,8 @@
 """SMC and ISMC heading controllers as python-control IO systems."""
 
-import numpy as np
-
 from .._validation import check_choice, check_name, check_real
 from ..blocks.protocol import Block
-from ..vehicles.actuators import FIN_LIMIT, check_max_angle
+from ..vehicles.actuators import FIN_LIMIT, check_max_angle, clip
 from ..vehicles.parameters import SteeringParameters, check_parameters
 from ..vehicles.remus_parameters import RemusParameters
 from .laws import BOUNDARY_LAYERS, fin_sliding_mode_law, heading_error, sliding_mode_law
@@ -86,8 +84,8 @@ def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, inte
         )
 
     def update(t, x, u, params):
-        # z' = e1
-        return [output(t, x, u, params)[2]]
+        # z' = e1: the heading error, as the law computes it, without the law
+        return [heading_error(u[-1], u[0], wrap)]
 
     def update_conditional(t, x, u, params):
         # z' = e1 w: conditional integration, made continuous (see ANTI_WINDUP_BAND).
@@ -116,8 +114,8 @@ ANTI_WINDUP_BAND = 0.1
 
 def integration_weight(delta_c, max_angle):
     """Weight ``w`` in ``z' = e1 w`` of the anti-windup: 1 unsaturated, 0 saturated."""
-    excess = (np.abs(delta_c) - max_angle) / (ANTI_WINDUP_BAND * max_angle)
-    return np.clip(1.0 - excess, 0.0, 1.0)
+    excess = (abs(delta_c) - max_angle) / (ANTI_WINDUP_BAND * max_angle)
+    return clip(1.0 - excess, 0.0, 1.0)
 
 
 _COMMON_DOC = """

@@ -262,8 +262,10 @@ def simulate(
         If True (default) and `system` is a loop whose parts are all blocks of
         this package (as :func:`closed_loop` builds them), integrate its fused
         right-hand side instead of python-control's interconnection: the same
-        equations, inputs and solver, without the interconnection's per-call
-        overhead (``benchmarks/bench_batch.py`` measures it), equal to the
+        equations, inputs and solver, each block evaluated once per call
+        instead of several times, and the outputs computed once on the whole
+        grid after the solve instead of point by point
+        (``benchmarks/bench_batch.py`` measures it); equal to the
         ``input_output_response`` path (the tests hold them to 1e-9). False
         always uses ``control.input_output_response``.
     **solver_options
@@ -281,7 +283,10 @@ def simulate(
         ``time`` [s], ``outputs``, ``states`` and ``inputs``, indexable by
         signal name (``resp.outputs['psi']``), and ``params``: every
         parameter value the run used (the system's, updated by `params`), so
-        that the response documents itself.
+        that the response documents itself; ``rhs_calls``: how many times the
+        fused right-hand side was evaluated, or None when the run went through
+        ``control.input_output_response`` (``fused=False``, or a loop with a
+        part that is not a block).
 
     Raises
     ------
@@ -337,10 +342,12 @@ def simulate(
         if block is not None:  # every part is ours: the same loop, one fused right-hand side
             return fused_response(system, block, times, signals, state0, run_params, options,
                                   evaluation_times)
-        return ct.input_output_response(
+        resp = ct.input_output_response(
             system, times, signals, state0, params=run_params, solve_ivp_kwargs=options,
             ignore_errors=True, evaluation_times=evaluation_times,
         )
+        resp.rhs_calls = None
+        return resp
 
     try:
         resp = integrate("T")

@@ -35,6 +35,20 @@ __all__ = ["rudder_actuator", "moment_actuator"]
 FIN_LIMIT = float(np.radians(15.0))
 
 
+def clip(x, low, high):
+    """``np.clip(x, low, high)``, cheap on one run's scalars (private helper).
+
+    On floats it is Python's ``min(max(x, low), high)``: the same number as
+    numpy's (a NaN stays NaN) at a tenth of the cost of a numpy call on a
+    scalar, which matters on a right-hand side called thousands of times per
+    run. Anything else (a batch's arrays) goes to ``np.minimum`` and
+    ``np.maximum``, which is what ``np.clip`` computes.
+    """
+    if isinstance(x, float) and isinstance(low, float) and isinstance(high, float):
+        return min(max(x, low), high)
+    return np.minimum(np.maximum(x, low), high)
+
+
 def check_max_angle(max_angle, name="max_angle"):
     """Return `max_angle` [rad] if it is a fin limit in (0, pi/2); else raise (private helper).
 
@@ -66,13 +80,13 @@ def _lag(name, input, output, time_constant, limit, max_rate):
 
     def update(t, x, u, p):
         time_constant, limit, rate = (p[k] for k in keys)
-        target = np.clip(u[0], -limit, limit)
-        return [np.clip((target - x[0]) / time_constant, -rate, rate)]
+        target = clip(u[0], -limit, limit)
+        return [clip((target - x[0]) / time_constant, -rate, rate)]
 
     def clipped(t, x, u, p):
         # The exact solution and the solver's steps stay inside; RK45's dense
         # output between long steps may not (module notes): clip the output.
-        return [np.clip(x[0], -p[keys[1]], p[keys[1]])]
+        return [clip(x[0], -p[keys[1]], p[keys[1]])]
 
     return Block(
         name,

@@ -158,9 +158,20 @@ def steering_derivatives(x, tau, d, p):
     >>> steering_derivatives([0.0, 0.0, 1.0], 8.35, 0.0, p).round(12) + 0.0  # no -0.
     array([0., 1., 0.])
     """
-    v, r, _ = x
+    v, r = x[0], x[1]
     v_dot = sway_force(v, r, p) / sway_inertia(p)
     r_dot = (yaw_moment(v, r, p) + tau + d) / yaw_inertia(p)
-    if np.ndim(v_dot) == np.ndim(r_dot) == np.ndim(r) == 0:  # one vehicle: no broadcasting
-        return np.array([v_dot, r_dot, r])
-    return np.stack(np.broadcast_arrays(v_dot, r_dot, r))
+    return stacked(v_dot, r_dot, r)
+
+
+def stacked(*rows):
+    """The derivatives as one array, shape ``(n,)`` for one run or ``(n, N)`` for a batch.
+
+    Rows that are numbers or arrays of shape ``(N,)`` are broadcast against each
+    other (private helper of the plants' right-hand sides; floats, one run's
+    case, skip numpy's broadcasting).
+    """
+    for row in rows:
+        if not isinstance(row, float):
+            return np.stack(np.broadcast_arrays(*rows))
+    return np.array(rows)

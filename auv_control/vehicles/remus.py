@@ -19,11 +19,10 @@ The 2x2 mass matrix is solved in closed form (Cramer's rule), so every
 function takes numbers or arrays of shape ``(N,)`` alike.
 """
 
-import numpy as np
 
 from .._validation import check_name, check_real
 from ..blocks.protocol import Block
-from .dynamics import STATES
+from .dynamics import STATES, stacked
 from .remus_parameters import check_remus, mass_matrix
 
 __all__ = ["remus_forces", "remus_derivatives", "remus_yaw_acceleration", "remus_steering_plant"]
@@ -60,11 +59,11 @@ def remus_forces(v, r, delta, p):
     """
     u = p["u0"]
     Y = (
-        p["Y_vv"] * v * np.abs(v) + p["Y_rr"] * r * np.abs(r) + p["Y_uv"] * u * v
+        p["Y_vv"] * v * abs(v) + p["Y_rr"] * r * abs(r) + p["Y_uv"] * u * v
         + (p["Y_ur"] - p["m"]) * u * r + p["Y_uudr"] * u * u * delta
     )
     N = (
-        p["N_vv"] * v * np.abs(v) + p["N_rr"] * r * np.abs(r) + p["N_uv"] * u * v
+        p["N_vv"] * v * abs(v) + p["N_rr"] * r * abs(r) + p["N_uv"] * u * v
         + (p["N_ur"] - p["m"] * p["x_g"]) * u * r + p["N_uudr"] * u * u * delta
     )
     return Y, N
@@ -104,10 +103,10 @@ def remus_derivatives(x, delta, d, p):
     >>> remus_derivatives([0.0, 0.0, 0.0], 0.0, 0.0, p) + 0.0  # straight: an equilibrium
     array([0., 0., 0.])
     """
-    v, r, _ = x
+    v, r = x[0], x[1]
     Y, N = remus_forces(v, r, delta, p)
     v_dot, r_dot = _solve(p, Y, N + d)
-    return np.stack(np.broadcast_arrays(v_dot, r_dot, r))
+    return stacked(v_dot, r_dot, r)
 
 
 def remus_yaw_acceleration(v, r, p):
