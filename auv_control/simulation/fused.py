@@ -79,9 +79,9 @@ def fused_rhs(block, ufun, params):
     def rhs(t, x):
         rhs.calls += 1
         dx = update(t, x, ufun(t), params)
-        if type(dx) is np.ndarray and dx.shape == shape and dx.dtype == np.float64:
-            return dx
-        return np.asarray(dx, dtype=float).reshape(-1)
+        if type(dx) is not np.ndarray or dx.dtype != np.float64:
+            dx = np.array(dx, dtype=float)
+        return dx if dx.shape == shape else dx.reshape(-1)
 
     rhs.calls = 0
     return rhs

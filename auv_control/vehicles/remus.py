@@ -69,9 +69,9 @@ def remus_forces(v, r, delta, p):
     return Y, N
 
 
-def _solve(p, Y, N):
-    """``(v', r')`` from ``M [v', r'] = [Y, N]`` by Cramer's rule."""
-    m11, m12, m21, m22 = mass_matrix(p)
+def _solve(matrix, Y, N):
+    """``(v', r')`` from ``M [v', r'] = [Y, N]`` by Cramer's rule (``matrix = mass_matrix(p)``)."""
+    m11, m12, m21, m22 = matrix
     det = m11 * m22 - m12 * m21
     return (m22 * Y - m12 * N) / det, (m11 * N - m21 * Y) / det
 
@@ -105,7 +105,7 @@ def remus_derivatives(x, delta, d, p):
     """
     v, r = x[0], x[1]
     Y, N = remus_forces(v, r, delta, p)
-    v_dot, r_dot = _solve(p, Y, N + d)
+    v_dot, r_dot = _solve(mass_matrix(p), Y, N + d)
     return stacked(v_dot, r_dot, r)
 
 
@@ -143,10 +143,11 @@ def remus_yaw_acceleration(v, r, p):
     >>> round(float(b), 4), round(float(c), 4)
     (-1.5958, 0.1209)
     """
-    _, a = _solve(p, *remus_forces(v, r, 0.0, p))
+    matrix = mass_matrix(p)
+    _, a = _solve(matrix, *remus_forces(v, r, 0.0, p))
     zero = 0.0 * p["u0"]
-    _, b = _solve(p, *remus_forces(zero, zero, 1.0, p))
-    _, c = _solve(p, zero, 1.0 + zero)
+    _, b = _solve(matrix, *remus_forces(zero, zero, 1.0, p))
+    _, c = _solve(matrix, zero, 1.0 + zero)
     return a, b, c
 
 
