@@ -169,3 +169,15 @@ def test_the_ismc_integrates_the_laws_heading_error(make):
         (dz,) = block.update(0.0, x[:, k], list(u[:, k]), p)
         assert dz == block.output(0.0, x[:, k], list(u[:, k]), p)[2]
     np.testing.assert_array_equal(block.update(0.0, x, u, p)[0], block.output(0.0, x, u, p)[2])
+
+
+def test_the_wrapped_heading_error_of_a_float_is_that_of_an_array():
+    # One run's floats take math.ceil, a batch's arrays np.ceil: the same numbers, bit for
+    # bit, from far turns to non-finite headings (NaN, not an exception from math.ceil).
+    psi = np.array([-20.0, -np.pi, -3.0, 0.0, 0.25 + np.pi, 3.5, 7 * np.pi, 1e17, np.inf, np.nan])
+    with np.errstate(invalid="ignore"):  # inf - inf, as before the fast path
+        want = ac.heading_error(psi, 0.25, wrap=True)
+        got = [ac.heading_error(float(value), 0.25, wrap=True) for value in psi]
+    np.testing.assert_array_equal(got, want)
+    assert np.all((want[:-2] > -np.pi) & (want[:-2] <= np.pi)) and np.isnan(want[-2:]).all()
+    np.testing.assert_allclose(np.exp(1j * want[:7]), np.exp(1j * (psi[:7] - 0.25)), atol=1e-14)

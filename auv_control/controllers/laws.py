@@ -16,6 +16,8 @@ through the REMUS mass matrix (:func:`fin_sliding_mode_law`). The IO systems
 and the batched simulator call these; nothing else writes the law again.
 """
 
+import math
+
 import numpy as np
 
 from .._validation import check_choice
@@ -72,7 +74,10 @@ def heading_error(psi, psi_d, wrap=False):
     """
     e1 = psi - psi_d
     if wrap:
-        e1 = e1 - 2.0 * np.pi * np.ceil((e1 - np.pi) / (2.0 * np.pi))
+        turns = (e1 - np.pi) / (2.0 * np.pi)
+        # math.ceil of a finite float is numpy's number (exactly), at a fraction of its cost
+        finite = isinstance(turns, float) and math.isfinite(turns)
+        e1 = e1 - 2.0 * np.pi * (math.ceil(turns) if finite else np.ceil(turns))
     return e1
 
 

@@ -79,7 +79,7 @@ def _lag(name, input, output, time_constant, limit, max_rate):
     keys = (f"{name}_time_constant", f"{name}_max", f"{name}_max_rate")
 
     def update(t, x, u, p):
-        time_constant, limit, rate = (p[k] for k in keys)
+        time_constant, limit, rate = p[keys[0]], p[keys[1]], p[keys[2]]
         target = clip(u[0], -limit, limit)
         return [clip((target - x[0]) / time_constant, -rate, rate)]
 
