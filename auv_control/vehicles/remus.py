@@ -19,7 +19,6 @@ The 2x2 mass matrix is solved in closed form (Cramer's rule), so every
 function takes numbers or arrays of shape ``(N,)`` alike.
 """
 
-
 from .._validation import check_name, check_real
 from ..blocks.protocol import Block
 from .dynamics import STATES, stacked
