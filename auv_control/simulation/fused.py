@@ -72,18 +72,16 @@ def fused_rhs(block, ufun, params):
     The update gets the state as ``solve_ivp`` hands it (a 1-D array, as the
     block protocol says for one run) and the inputs as a tuple of floats; a
     float array of the right shape goes back to the solver as it is, anything
-    else (a list of numbers) is converted once. ``rhs.calls`` counts the calls.
+    else (a list of numbers) is converted once.
     """
     update, shape = block.update, (len(block.states),)
 
     def rhs(t, x):
-        rhs.calls += 1
         dx = update(t, x, ufun(t), params)
         if type(dx) is not np.ndarray or dx.dtype != np.float64:
             dx = np.array(dx, dtype=float)
         return dx if dx.shape == shape else dx.reshape(-1)
 
-    rhs.calls = 0
     return rhs
 
 
@@ -94,7 +92,8 @@ def fused_response(system, block, times, signals, x0, params, solve_ivp_kwargs,
     Arguments as for ``control.input_output_response`` (errors ignored: the
     result's ``success`` and ``message`` say how the solve ended). The
     response carries ``rhs_calls``, the number of right-hand-side evaluations
-    of the fused path (python-control's responses have no such attribute).
+    of the fused path (the solver's ``nfev``; python-control's responses have
+    no such attribute).
     """
     p = {**system.params, **params}
     rhs = fused_rhs(block, input_function(times, signals), p)
@@ -114,5 +113,5 @@ def fused_response(system, block, times, signals, x0, params, solve_ivp_kwargs,
         success=soln.success, message=None if soln.success else "solve_ivp failed: "
         + soln.message,
     )
-    resp.rhs_calls = rhs.calls
+    resp.rhs_calls = int(soln.nfev)
     return resp
