@@ -19,11 +19,9 @@ The 2x2 mass matrix is solved in closed form (Cramer's rule), so every
 function takes numbers or arrays of shape ``(N,)`` alike.
 """
 
-import numpy as np
-
 from .._validation import check_name, check_real
 from ..blocks.protocol import Block
-from .dynamics import STATES
+from .dynamics import STATES, stacked
 from .remus_parameters import check_remus, mass_matrix
 
 __all__ = ["remus_forces", "remus_derivatives", "remus_yaw_acceleration", "remus_steering_plant"]
@@ -60,19 +58,19 @@ def remus_forces(v, r, delta, p):
     """
     u = p["u0"]
     Y = (
-        p["Y_vv"] * v * np.abs(v) + p["Y_rr"] * r * np.abs(r) + p["Y_uv"] * u * v
+        p["Y_vv"] * v * abs(v) + p["Y_rr"] * r * abs(r) + p["Y_uv"] * u * v
         + (p["Y_ur"] - p["m"]) * u * r + p["Y_uudr"] * u * u * delta
     )
     N = (
-        p["N_vv"] * v * np.abs(v) + p["N_rr"] * r * np.abs(r) + p["N_uv"] * u * v
+        p["N_vv"] * v * abs(v) + p["N_rr"] * r * abs(r) + p["N_uv"] * u * v
         + (p["N_ur"] - p["m"] * p["x_g"]) * u * r + p["N_uudr"] * u * u * delta
     )
     return Y, N
 
 
-def _solve(p, Y, N):
-    """``(v', r')`` from ``M [v', r'] = [Y, N]`` by Cramer's rule."""
-    m11, m12, m21, m22 = mass_matrix(p)
+def _solve(matrix, Y, N):
+    """``(v', r')`` from ``M [v', r'] = [Y, N]`` by Cramer's rule (``matrix = mass_matrix(p)``)."""
+    m11, m12, m21, m22 = matrix
     det = m11 * m22 - m12 * m21
     return (m22 * Y - m12 * N) / det, (m11 * N - m21 * Y) / det
 
@@ -104,10 +102,10 @@ def remus_derivatives(x, delta, d, p):
     >>> remus_derivatives([0.0, 0.0, 0.0], 0.0, 0.0, p) + 0.0  # straight: an equilibrium
     array([0., 0., 0.])
     """
-    v, r, _ = x
+    v, r = x[0], x[1]
     Y, N = remus_forces(v, r, delta, p)
-    v_dot, r_dot = _solve(p, Y, N + d)
-    return np.stack(np.broadcast_arrays(v_dot, r_dot, r))
+    v_dot, r_dot = _solve(mass_matrix(p), Y, N + d)
+    return stacked(v_dot, r_dot, r)
 
 
 def remus_yaw_acceleration(v, r, p):
@@ -144,10 +142,11 @@ def remus_yaw_acceleration(v, r, p):
     >>> round(float(b), 4), round(float(c), 4)
     (-1.5958, 0.1209)
     """
-    _, a = _solve(p, *remus_forces(v, r, 0.0, p))
+    matrix = mass_matrix(p)
+    _, a = _solve(matrix, *remus_forces(v, r, 0.0, p))
     zero = 0.0 * p["u0"]
-    _, b = _solve(p, *remus_forces(zero, zero, 1.0, p))
-    _, c = _solve(p, zero, 1.0 + zero)
+    _, b = _solve(matrix, *remus_forces(zero, zero, 1.0, p))
+    _, c = _solve(matrix, zero, 1.0 + zero)
     return a, b, c
 
 
