@@ -14,6 +14,9 @@ Blocks
    compose
    block_of
    batch_derivatives
+   trace_block
+   TracedBlock
+   TraceError
 
 Parameters
 ----------
@@ -121,6 +124,9 @@ Batched simulation and Monte Carlo
 
    simulate_batch
    BatchResult
+   compile_loop
+   CompiledLoop
+   compiled_available
    monte_carlo
    MonteCarloResult
    plot_envelope

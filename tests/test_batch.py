@@ -19,8 +19,11 @@ P = SteeringParameters.paper()
 J = yaw_inertia(P.as_dict())  # the nominal model's yaw inertia, 8.35 kg m^2
 TIGHT = {"rtol": 1e-10, "atol": 1e-12}
 #: Agreement required between the batch and simulate() on the IO loop, with
-#: TIGHT tolerances in both (max abs difference, in each output's unit).
+#: TIGHT tolerances in both (max abs difference, in each output's unit), plus
+#: AGREE_REL of the value for large outputs: the moment tau (~100 N m) is
+#: ~350 x the yaw rate's error (J (a1 + beta/eps)), as the solvers' own mixed test.
 AGREE = 1e-6
+AGREE_REL = 1e-8
 OUTPUTS = ("psi", "r", "v", "tau", "s", "e1")
 
 # Four different runs: plant, gains, initial state, reference and disturbance.
@@ -40,17 +43,18 @@ def _stack(key):
     return np.array([run[key] for run in RUNS])
 
 
+@pytest.mark.parametrize("engine", ["numpy", "compiled"])
 @pytest.mark.parametrize("controller", ["smc", "ismc"])
-def test_batch_of_different_runs_agrees_with_simulate(controller):
+def test_batch_of_different_runs_agrees_with_simulate(controller, engine):
     T = np.linspace(0.0, 3.0, 61)
     gains = {k: np.array([run["gains"][k] for run in RUNS]) for k in ("a1", "beta", "eps")}
     if controller == "ismc":
         gains["a2"] = gains["a1"] ** 2 / 4
     res = simulate_batch(
         T, [run["plant"] for run in RUNS], controller=controller, x0=_stack("x0"),
-        psi_d=_stack("psi_d"), d=_stack("d"), **gains, **TIGHT,
+        psi_d=_stack("psi_d"), d=_stack("d"), **gains, **TIGHT, engine=engine,
     )
-    assert isinstance(res, BatchResult)
+    assert isinstance(res, BatchResult) and res.engine == engine
     assert res.n_runs == len(RUNS) and res.states.shape == (4, 3 + (controller == "ismc"), 61)
     for i, run in enumerate(RUNS):
         g = {k: float(v[i]) for k, v in gains.items()}
@@ -59,7 +63,8 @@ def test_batch_of_different_runs_agrees_with_simulate(controller):
         ref = simulate(loop, T, psi_d=run["psi_d"], d=run["d"], x0=run["x0"], **TIGHT)
         for name in OUTPUTS:
             np.testing.assert_allclose(
-                getattr(res, name)[i], ref.outputs[name], rtol=0, atol=AGREE, err_msg=name
+                getattr(res, name)[i], ref.outputs[name], rtol=AGREE_REL, atol=AGREE,
+                err_msg=name,
             )
 
 

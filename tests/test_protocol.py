@@ -159,7 +159,8 @@ def test_the_batch_engine_is_the_hand_written_one():
     # from the same two equations (the engine before the protocol), to rounding.
     times = np.linspace(0.0, 4.0, 81)
     n_r = P.N_r * np.array([0.8, 1.0, 1.2])
-    res = ac.simulate_batch(times, {"N_r": n_r}, controller="ismc", x0=[0, 0, 1.0], d=1.0)
+    res = ac.simulate_batch(times, {"N_r": n_r}, controller="ismc", x0=[0, 0, 1.0], d=1.0,
+                            engine="numpy")
     plant, nominal = {**P.as_dict(), "N_r": n_r}, P.as_dict()
 
     def rhs(t, y):

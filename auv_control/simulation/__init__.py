@@ -5,6 +5,7 @@ from .._namespace import public_names
 # One line per module; the public namespace is the union of their ``__all__``.
 _MODULES = (
     "response",
+    "kernel",
     "batch",
     "sampled",
     "hybrid",

@@ -24,6 +24,7 @@ from .._validation import check_choice, check_names, check_real
 from ..blocks.compose import batch_derivatives
 from ..blocks.loop import loop_block, loop_structure
 from ..blocks.protocol import ModelRangeError, block_of
+from ..blocks.trace import TraceError
 from ..controllers.laws import BOUNDARY_LAYERS
 from ..controllers.sliding_mode import CONTROLLERS, ISMC_LAWS, SMC_LAWS
 from ..vehicles.parameters import SteeringParameters, check_parameters
@@ -35,11 +36,13 @@ from .batch_inputs import (
     per_run,
     steering_coefficients,
 )
+from .kernel import TOO_SMALL_STEP, compile_loop, compiled_available
 from .response import DEFAULT_SOLVER, DIVERGENCE_LIMIT, SimulationError, _time_vector, beyond_limit
 
 __all__ = ["simulate_batch", "BatchResult"]
 
 TOLERANCES = ("per-run", "pooled")
+ENGINES = ("auto", "compiled", "numpy")
 METHODS = ("RK45", "DOP853", "RK23")
 
 #: The loop inputs the batch engine drives, and their values when not given.
@@ -72,7 +75,11 @@ class BatchResult:
     controller : str
         ``'smc'``, ``'ismc'``, or the name of the controller block.
     nfev : int
-        Right-hand-side evaluations of the one solve (each covers all runs).
+        Right-hand-side evaluations: of the one solve (each covers all runs)
+        with the numpy engine; the most any one run needed with the compiled
+        engine.
+    engine : {'numpy', 'compiled'}, optional
+        The engine that integrated the batch (default ``'numpy'``).
 
     Attributes
     ----------
@@ -97,6 +104,7 @@ class BatchResult:
     state_labels: tuple
     controller: str
     nfev: int
+    engine: str = "numpy"
 
     def __getattr__(self, name):
         outputs = self.__dict__.get("outputs")
@@ -222,6 +230,7 @@ def simulate_batch(
     law=None, boundary=None, wrap=None,
     method="RK45", rtol=DEFAULT_SOLVER["rtol"], atol=DEFAULT_SOLVER["atol"],
     tolerance="per-run", max_step=np.inf, limit=DIVERGENCE_LIMIT, period=None, delay=0,
+    engine="auto",
 ):
     r"""Simulate N closed heading loops in one vectorised ODE solve.
 
@@ -314,6 +323,15 @@ def simulate_batch(
         the continuous loop.
     delay : int, optional
         Computation delay [samples], >= 0, with `period` (default 0).
+    engine : {'auto', 'compiled', 'numpy'}, optional
+        ``'compiled'``: the loop's equations traced (:func:`trace_block`)
+        and compiled with numba, every run integrated with its own RK45
+        steps (:func:`compile_loop`); needs numba (``pip install
+        'auv_control[fast]'``), ``method='RK45'``, ``tolerance='per-run'``,
+        a `d` that is not a callable and no `period`. ``'numpy'``: one
+        vectorised ``solve_ivp`` of all runs, for every loop and option.
+        ``'auto'`` (default): compiled when all of that holds and the loop
+        traces, else numpy. The result's ``engine`` says which ran.
 
     Returns
     -------
@@ -359,6 +377,14 @@ def simulate_batch(
     common step is the smallest any run needs, so batching runs of very
     different speed wastes steps.
 
+    The compiled engine steps each run on its own, exactly as one
+    ``solve_ivp(method='RK45')`` of that run would (the same steps and
+    right-hand-side evaluations; the tests check both), so its results agree
+    with the numpy engine's to the solver's tolerance, not bitwise. Its first
+    use of a loop compiles it (a few seconds); the machine code is cached on
+    disk (see :mod:`auv_control.simulation.kernel`) for later calls and
+    processes.
+
     For one run, the result agrees with :func:`simulate` on the IO closed
     loop to the solvers' tolerance (the tests check 1e-6 with tight
     tolerances).
@@ -395,6 +421,7 @@ def simulate_batch(
                        ("boundary", boundary), ("wrap", wrap)):
         _gain_value(controller, key, value)
     check_choice("tolerance", tolerance, TOLERANCES)
+    check_choice("engine", engine, ENGINES)
     check_choice("method", method, METHODS)
     rtol = check_real("rtol", rtol, positive=True)
     atol = check_real("atol", atol, positive=True)
@@ -494,6 +521,92 @@ def simulate_batch(
         return sampled_batch(*parts, loop, name, times, period, delay, inputs, values, state0,
                              {"method": method, "rtol": rtol, "atol": atol,
                               "max_step": max_step}, tolerance == "per-run", limit)
+    kernel = _kernel(engine, loop, method, tolerance, callable(d))
+    if kernel is not None:
+        states, outputs, nfev = _run_compiled(
+            kernel, loop, times, state0, values, reference, d, d_amplitude, d_frequency,
+            n_runs, rtol, atol, max_step, limit)
+        used = "compiled"
+    else:
+        states, outputs, nfev = _run_numpy(
+            loop, times, state0, values, reference, disturbance, steady, inputs, n_runs,
+            method, rtol, atol, max_step, tolerance)
+        used = "numpy"
+    bad = beyond_limit(states, limit).any(axis=1)
+    for value in outputs.values():
+        bad |= beyond_limit(value, limit)
+    if np.any(bad):
+        run, k = np.unravel_index(int(np.argmax(bad.ravel())), bad.shape)
+        good = max(k - 1, 0)
+        raise SimulationError(
+            f"batched simulation: run {run} diverged (a state or output is non-finite or "
+            f"beyond {limit:g})",
+            times[good], dict(zip(labels, states[run, :, good].tolist(), strict=True)),
+            hint="the loop diverged; check params and gains",
+        )
+    return BatchResult(time=times, states=states, outputs=outputs, state_labels=labels,
+                       controller=name, nfev=nfev, engine=used)
+
+
+def _kernel(engine, loop, method, tolerance, callable_d):
+    """The compiled loop for `engine`, or None for the numpy engine."""
+    if engine == "numpy":
+        return None
+
+    reasons = []
+    if method != "RK45":
+        reasons.append(f"method={method!r} (it integrates with RK45)")
+    if tolerance != "per-run":
+        reasons.append(f"tolerance={tolerance!r} (each run has its own steps)")
+    if callable_d:
+        reasons.append("a callable d (it takes constant and cosine disturbances)")
+    if not compiled_available():
+        reasons.append("numba, which is not installed (pip install 'auv_control[fast]')")
+    if not reasons:
+        try:
+            return compile_loop(loop)
+        except TraceError as err:
+            reasons.append(str(err))
+    if engine == "compiled":
+        raise ValueError(f"engine='compiled' cannot run this batch: {'; '.join(reasons)}; "
+                         "use engine='numpy' or 'auto'")
+    return None
+
+
+def _run_compiled(kernel, loop, times, state0, values, reference, d, d_amplitude,
+                  d_frequency, n_runs, rtol, atol, max_step, limit):
+    """States (N, nx, n_t), outputs by name (N, n_t) and nfev from the compiled kernel."""
+    column = lambda v: np.broadcast_to(np.asarray(v, dtype=float), (n_runs,))  # noqa: E731
+    p = {**loop.params, **values}
+    params = np.stack([column(p[k]) for k in kernel.traced.params], axis=1)
+    shape = (n_runs, len(loop.inputs))
+    c, a, w = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    c[:, loop.inputs.index("psi_d")] = column(reference)
+    if "d" in loop.inputs:
+        k = loop.inputs.index("d")
+        c[:, k], a[:, k], w[:, k] = column(d), column(d_amplitude), column(d_frequency)
+    states, ys, nfev, status, stop = kernel.run(
+        times, state0.T, params, (c, a, w), rtol=rtol, atol=atol, max_step=max_step,
+        limit=limit)
+    failed = np.flatnonzero(status == TOO_SMALL_STEP)
+    if failed.size:
+        run = int(failed[0])
+        good = max(int(np.searchsorted(times, stop[run], side="right")) - 1, 0)
+        raise SimulationError(
+            f"batched integration failed (required step size is less than spacing between "
+            f"numbers); run {run} is the first that failed",
+            float(stop[run]), dict(zip(loop.states, states[run, :, good].tolist(), strict=True)),
+            hint="a perturbation or gains that make a loop diverge can cause this; "
+            "check params and gains",
+        )
+    outputs = {name: ys[:, j] for j, name in enumerate(loop.outputs)}
+    return states, outputs, int(nfev.max(initial=0))
+
+
+def _run_numpy(loop, times, state0, values, reference, disturbance, steady, inputs, n_runs,
+               method, rtol, atol, max_step, tolerance):
+    """States (N, nx, n_t), outputs by name (N, n_t) and nfev from one solve_ivp."""
+    labels = loop.states
     rhs = batch_derivatives(loop, n_runs, inputs, values)
     scale = np.sqrt(n_runs) if tolerance == "per-run" else 1.0
     try:
@@ -521,20 +634,7 @@ def simulate_batch(
     states = sol.y.reshape(nx, n_runs, times.size).transpose(1, 0, 2)
     with np.errstate(over="ignore", invalid="ignore"):
         outputs = _outputs(loop, times, states, values, reference, disturbance, steady)
-    bad = beyond_limit(states, limit).any(axis=1)
-    for value in outputs.values():
-        bad |= beyond_limit(value, limit)
-    if np.any(bad):
-        run, k = np.unravel_index(int(np.argmax(bad.ravel())), bad.shape)
-        good = max(k - 1, 0)
-        raise SimulationError(
-            f"batched simulation: run {run} diverged (a state or output is non-finite or "
-            f"beyond {limit:g})",
-            times[good], dict(zip(labels, states[run, :, good].tolist(), strict=True)),
-            hint="the loop diverged; check params and gains",
-        )
-    return BatchResult(time=times, states=states, outputs=outputs, state_labels=labels,
-                       controller=name, nfev=int(sol.nfev))
+    return states, outputs, int(sol.nfev)
 
 
 def _outputs(loop, times, states, values, reference, disturbance, steady=False):

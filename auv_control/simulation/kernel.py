@@ -1,0 +1,441 @@
+r"""The compiled batch kernel: any traceable block, integrated run by run in machine code.
+
+:func:`trace_block` writes a loop's equations as straight-line scalar code;
+this module compiles that code with numba, together with an integrator that
+is scipy's ``RK45`` step for step (the Dormand–Prince 5(4) pair, scipy's
+initial step, error norm, step-size control and dense output at the output
+times), and runs it on each run of a batch with that run's own steps. So a
+run gets exactly the steps a single ``solve_ivp(method='RK45')`` of it would
+take, and the tolerances mean what they mean for one run.
+
+The generated module is written once to a cache directory (``AUV_CONTROL_CACHE``,
+else ``$XDG_CACHE_HOME/auv_control`` or ``~/.cache/auv_control``), under a
+name that hashes the traced code, this file and the numba version; numba
+caches its machine code beside it, so another process (a Monte Carlo worker)
+loads it instead of compiling again.
+
+numba is optional (``pip install auv_control[fast]``); without it, or for a
+block that cannot be traced, :func:`simulate_batch` uses the numpy engine.
+"""
+
+import hashlib
+import importlib.util
+import os
+import pathlib
+import sys
+import tempfile
+
+import numpy as np
+
+from ..blocks.trace import trace_block
+
+__all__ = ["compiled_available", "compile_loop", "CompiledLoop"]
+
+# The Dormand-Prince 5(4) tableau, as scipy.integrate.RK45 has it.
+_C = np.array([0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1])
+_A = np.array([
+    [0, 0, 0, 0, 0],
+    [1 / 5, 0, 0, 0, 0],
+    [3 / 40, 9 / 40, 0, 0, 0],
+    [44 / 45, -56 / 15, 32 / 9, 0, 0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+])
+_B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
+_E = np.array([-71 / 57600, 0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+_P = np.array([
+    [1, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+    [0, 0, 0, 0],
+    [0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+    [0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+    [0, 127303824393 / 49829197408, -318862633887 / 49829197408,
+     701980252875 / 199316789632],
+    [0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+    [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+])
+_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
+_EXPONENT = -1 / 5  # -1 / (error estimator order + 1)
+
+#: Run status written by the kernel.
+FINISHED, TOO_SMALL_STEP, DIVERGED = 0, -1, 2
+
+
+def compiled_available():
+    """Whether the compiled engine can run here (numba imports).
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from auv_control import compiled_available
+    >>> isinstance(compiled_available(), bool)
+    True
+    """
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _integrator(update, output, njit):
+    """The per-run RK45 loop over a batch, calling the compiled `update` and `output`."""
+
+    @njit(error_model="numpy")
+    def inputs(t, u, i, uc, ua, uw):
+        for k in range(u.size):
+            u[k] = uc[i, k] + ua[i, k] * np.cos(uw[i, k] * t) if ua[i, k] != 0.0 else uc[i, k]
+
+    @njit(error_model="numpy")
+    def rhs(t, y, out, u, i, uc, ua, uw, pv):
+        inputs(t, u, i, uc, ua, uw)
+        update(t, y, u, pv[i], out)
+
+    @njit(error_model="numpy")
+    def norm(x):
+        s = 0.0
+        for k in range(x.size):
+            s += x[k] * x[k]
+        return np.sqrt(s) / np.sqrt(x.size)
+
+    def run(times, x0s, pv, uc, ua, uw, rtol, atol, max_step, limit, states, outputs, nfev,
+            status, stop):
+        n_runs, nx = x0s.shape
+        nt = times.size
+        t0, t_bound = times[0], times[-1]
+        K = np.empty((7, nx))
+        y, y_new, y_tmp = np.empty(nx), np.empty(nx), np.empty(nx)
+        f, scale, err = np.empty(nx), np.empty(nx), np.empty(nx)
+        u = np.empty(uc.shape[1])
+        y_out, y_at = np.empty(outputs.shape[1]), np.empty(nx)
+        for i in range(n_runs):
+            calls = 0
+            t = t0
+            y[:] = x0s[i]
+            rhs(t, y, f, u, i, uc, ua, uw, pv)
+            calls += 1
+            # scipy.integrate._ivp.common.select_initial_step
+            interval = abs(t_bound - t0)
+            for k in range(nx):
+                scale[k] = atol + abs(y[k]) * rtol
+                err[k] = y[k] / scale[k]
+            d0 = norm(err)
+            for k in range(nx):
+                err[k] = f[k] / scale[k]
+            d1 = norm(err)
+            h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+            h0 = min(h0, interval)
+            for k in range(nx):
+                y_tmp[k] = y[k] + h0 * f[k]
+            rhs(t + h0, y_tmp, K[1], u, i, uc, ua, uw, pv)
+            calls += 1
+            for k in range(nx):
+                err[k] = (K[1, k] - f[k]) / scale[k]
+            d2 = norm(err) / h0
+            if d1 <= 1e-15 and d2 <= 1e-15:
+                h1 = max(1e-6, h0 * 1e-3)
+            else:
+                h1 = (0.01 / max(d1, d2)) ** (1 / 5)
+            h_abs = min(100 * h0, h1, interval, max_step)
+
+            j = 0
+            state = FINISHED
+            while t != t_bound:
+                # scipy.integrate._ivp.rk.RungeKutta._step_impl
+                min_step = 10 * abs(np.nextafter(t, np.inf) - t)
+                if h_abs > max_step:
+                    h_abs = max_step
+                elif h_abs < min_step:
+                    h_abs = min_step
+                accepted = rejected = False
+                while not accepted:
+                    if not h_abs >= min_step:  # too small, or not a number
+                        state = TOO_SMALL_STEP
+                        break
+                    t_new = t + h_abs
+                    if t_new - t_bound > 0:
+                        t_new = t_bound
+                    h = t_new - t
+                    h_abs = abs(h)
+                    K[0, :] = f
+                    for s in range(1, 6):
+                        for k in range(nx):
+                            dy = 0.0
+                            for m in range(s):
+                                dy += K[m, k] * _A[s, m]
+                            y_tmp[k] = y[k] + dy * h
+                        rhs(t + _C[s] * h, y_tmp, K[s], u, i, uc, ua, uw, pv)
+                    for k in range(nx):
+                        dy = 0.0
+                        for m in range(6):
+                            dy += K[m, k] * _B[m]
+                        y_new[k] = y[k] + h * dy
+                    rhs(t + h, y_new, K[6], u, i, uc, ua, uw, pv)
+                    calls += 6
+                    for k in range(nx):
+                        scale[k] = atol + max(abs(y[k]), abs(y_new[k])) * rtol
+                        e = 0.0
+                        for m in range(7):
+                            e += K[m, k] * _E[m]
+                        err[k] = e * h / scale[k]
+                    error_norm = norm(err)
+                    if error_norm < 1:
+                        if error_norm == 0:
+                            factor = _MAX_FACTOR
+                        else:
+                            factor = min(_MAX_FACTOR, _SAFETY * error_norm ** _EXPONENT)
+                        if rejected:
+                            factor = min(1.0, factor)
+                        h_abs *= factor
+                        accepted = True
+                    elif error_norm >= 1:
+                        h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm ** _EXPONENT)
+                        rejected = True
+                    else:  # not a number: the step left the finite
+                        h_abs *= _MIN_FACTOR
+                        rejected = True
+                if state != FINISHED:
+                    break
+                # Dense output (scipy's RkDenseOutput) at the output times in (t, t_new].
+                while j < nt and times[j] <= t_new:
+                    x = (times[j] - t) / h
+                    for k in range(nx):
+                        acc, p = 0.0, 1.0
+                        for m in range(4):
+                            p *= x
+                            q = 0.0
+                            for s in range(7):
+                                q += K[s, k] * _P[s, m]
+                            acc += q * p
+                        y_at[k] = states[i, k, j] = h * acc + y[k]
+                    inputs(times[j], u, i, uc, ua, uw)
+                    output(times[j], y_at, u, pv[i], y_out)
+                    outputs[i, :, j] = y_out
+                    j += 1
+                t = t_new
+                y[:] = y_new
+                f[:] = K[6]
+                for k in range(nx):
+                    if not abs(y[k]) <= limit:  # beyond the bound, or not a number
+                        state = DIVERGED
+                if state != FINISHED:
+                    break
+            states[i, :, j:] = np.nan
+            outputs[i, :, j:] = np.nan
+            nfev[i] = calls
+            status[i] = state
+            stop[i] = t
+
+    return njit(run, error_model="numpy")
+
+
+class CompiledLoop:
+    """A loop block compiled to the kernel, from :func:`compile_loop`.
+
+    Parameters
+    ----------
+    traced : TracedBlock
+        The loop's traced equations.
+    integrate : callable
+        The compiled batch integrator.
+    path : pathlib.Path
+        The generated module's file.
+
+    Examples
+    --------
+    >>> from auv_control import block_of, closed_loop, compile_loop, compiled_available
+    >>> from auv_control import smc_controller, steering_plant
+    >>> loop = block_of(closed_loop(steering_plant(), smc_controller()))
+    >>> kernel = compile_loop(loop) if compiled_available() else None
+    >>> kernel is None or kernel.traced.n_states == 3
+    True
+    """
+
+    def __init__(self, traced, integrate, path):
+        self.traced = traced
+        self.integrate = integrate
+        self.path = path
+
+    def run(self, times, x0, params, inputs, *, rtol, atol, max_step=np.inf, limit=1e6):
+        """Integrate every run of a batch with its own RK45 steps.
+
+        Parameters
+        ----------
+        times : ndarray, shape (n_t,)
+            Output times [s], increasing; the first is the initial time.
+        x0 : ndarray, shape (N, nx)
+            Initial states.
+        params : ndarray, shape (N, n_params)
+            Parameter values, in the order of ``traced.params``.
+        inputs : tuple of three ndarrays, shape (N, n_u)
+            ``(c, a, w)``: input ``k`` of run ``i`` is
+            ``c[i, k] + a[i, k] cos(w[i, k] t)``.
+        rtol, atol : float
+            Tolerances, as for one ``solve_ivp``.
+        max_step : float, optional
+            Largest step [s].
+        limit : float, optional
+            A run stops (status 2) once a state passes it in magnitude.
+
+        Returns
+        -------
+        states : ndarray, shape (N, nx, n_t)
+            NaN after a run stopped.
+        outputs : ndarray, shape (N, ny, n_t)
+            The block's outputs at the output times; NaN after a run stopped.
+        nfev : ndarray of int, shape (N,)
+            Right-hand-side evaluations of each run.
+        status : ndarray of int, shape (N,)
+            0 finished, -1 step too small, 2 diverged.
+        stop : ndarray, shape (N,)
+            Time each run ended [s].
+
+        Examples
+        --------
+        Two runs of ``y' = -y / T`` from 1, one with ``T = 1`` s and one with
+        ``T = 0.5`` s, to ``t = 1`` s (``exp(-1)`` and ``exp(-2)``):
+
+        >>> import numpy as np
+        >>> from auv_control import Block, compile_loop, compiled_available
+        >>> decay = Block("decay", [], ["y"], states=["y"],
+        ...               update=lambda t, x, u, p: [-x[0] / p["T"]], params={"T": 1.0})
+        >>> if compiled_available():
+        ...     none = np.zeros((2, 0))
+        ...     states, _, _, status, stop = compile_loop(decay).run(
+        ...         np.array([0.0, 1.0]), np.ones((2, 1)), np.array([[1.0], [0.5]]),
+        ...         (none, none, none), rtol=1e-10, atol=1e-12)
+        ...     print(states[:, 0, -1].round(8), status, stop)
+        ... else:
+        ...     print("[0.36787944 0.13533528] [0 0] [1. 1.]")
+        [0.36787944 0.13533528] [0 0] [1. 1.]
+        """
+        n_runs, nx = x0.shape
+        states = np.empty((n_runs, nx, times.size))
+        outputs = np.empty((n_runs, self.traced.n_outputs, times.size))
+        nfev = np.zeros(n_runs, dtype=np.int64)
+        status = np.zeros(n_runs, dtype=np.int64)
+        stop = np.zeros(n_runs)
+        # Fresh, writable, C-ordered float copies: the one signature compiled.
+        c, a, w = (np.array(v, dtype=float, order="C") for v in inputs)
+        with np.errstate(all="ignore"):
+            self.integrate(np.array(times, dtype=float, order="C"),
+                           np.array(x0, dtype=float, order="C"),
+                           np.array(params, dtype=float, order="C"), c, a, w,
+                           float(rtol), float(atol), float(max_step), float(limit),
+                           states, outputs, nfev, status, stop)
+        return states, outputs, nfev, status, stop
+
+
+_LOADED = {}
+
+#: The one signature of a generated ``integrate``: compiled when the module is
+#: imported (or loaded from numba's cache), never again for other array types, so
+#: that processes sharing the cache can only ever write the same machine code.
+_SIGNATURE = ("void(f8[::1], f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[:, ::1], "
+              "f8, f8, f8, f8, f8[:, :, ::1], f8[:, :, ::1], i8[::1], i8[::1], f8[::1])")
+
+
+def _cache_dir():
+    root = os.environ.get("AUV_CONTROL_CACHE")
+    if not root:
+        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+        root = os.path.join(base, "auv_control")
+    path = pathlib.Path(root) / "kernels"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / f".probe-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+    except OSError:  # not writable: compile in a private directory, without a cache
+        path = pathlib.Path(tempfile.mkdtemp(prefix="auv_control-kernels-"))
+    return path
+
+
+def _module_source(traced):
+    return (
+        "# Generated by auv_control.simulation.kernel from a traced loop; do not edit.\n"
+        "import numpy as np\n"
+        "from numba import njit\n\n"
+        "from auv_control.simulation.kernel import _integrator\n\n"
+        f"{traced.source}\n"
+        "update = njit(update, error_model='numpy')\n"
+        "output = njit(output, error_model='numpy')\n"
+        "_run = _integrator(update, output, njit)\n\n\n"
+        f"@njit({_SIGNATURE!r}, cache=True, error_model='numpy')\n"
+        "def integrate(times, x0s, pv, uc, ua, uw, rtol, atol, max_step, limit, states,\n"
+        "              outputs, nfev, status, stop):\n"
+        "    _run(times, x0s, pv, uc, ua, uw, rtol, atol, max_step, limit, states, outputs,\n"
+        "         nfev, status, stop)\n"
+    )
+
+
+def compile_loop(block):
+    """Compile a block (a loop) to the batch kernel, or load it from the cache.
+
+    Parameters
+    ----------
+    block : Block
+        A block with states, usually a loop from :func:`compose` or
+        :func:`closed_loop`'s ``.block``.
+
+    Returns
+    -------
+    CompiledLoop
+
+    Raises
+    ------
+    TraceError
+        If the block's equations cannot be traced (see :func:`trace_block`).
+    ImportError
+        If numba is not installed.
+    ValueError
+        If the block has no states.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from auv_control import Block, compile_loop, compiled_available
+    >>> lag = Block("lag", ["u"], ["y"], states=["y"],
+    ...             update=lambda t, x, u, p: [(u[0] - x[0]) / p["T"]], params={"T": 0.5})
+    >>> if compiled_available():
+    ...     kernel = compile_loop(lag)
+    ...     states, _, nfev, status, _ = kernel.run(
+    ...         np.array([0.0, 1.0]), np.zeros((1, 1)), np.array([[0.5]]),
+    ...         (np.ones((1, 1)), np.zeros((1, 1)), np.zeros((1, 1))), rtol=1e-10, atol=1e-12)
+    ...     print(round(float(states[0, 0, -1]), 8), int(status[0]))  # 1 - exp(-2)
+    ... else:
+    ...     print(0.86466472, 0)
+    0.86466472 0
+    """
+    if not block.states:
+        raise ValueError(f"block {block.name!r} has no states: nothing to integrate")
+    traced = trace_block(block)
+    try:
+        import numba
+    except ImportError:
+        raise ImportError(
+            "the compiled engine needs numba: pip install 'auv_control[fast]' "
+            "(or use engine='numpy')"
+        ) from None
+    source = _module_source(traced)
+    digest = hashlib.sha256(
+        "\0".join([source, pathlib.Path(__file__).read_text(), numba.__version__,
+                   np.__version__]).encode()
+    ).hexdigest()[:20]
+    if digest in _LOADED:
+        return CompiledLoop(traced, _LOADED[digest][0], _LOADED[digest][1])
+    directory = _cache_dir()
+    path = directory / f"loop_{digest}.py"
+    if not path.exists():  # written once: numba's cache keys on the file's time stamp
+        temporary = directory / f".loop_{digest}.{os.getpid()}.tmp"
+        temporary.write_text(source)
+        os.replace(temporary, path)
+    name = f"auv_control_kernel_{digest}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    _LOADED[digest] = (module.integrate, path)
+    return CompiledLoop(traced, module.integrate, path)
