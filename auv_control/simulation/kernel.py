@@ -80,20 +80,30 @@ def compiled_available():
     return True
 
 
-def _integrator(update, output, njit):
-    """The per-run RK45 loop over a batch, calling the compiled `update` and `output`."""
+def _integrator(update, output, njit, module):
+    """The per-run RK45 loop over a batch, calling the compiled `update` and `output`.
 
-    @njit(error_model="numpy")
+    Its functions are renamed into `module` (the generated module's name) before
+    they are compiled: numba names machine code by module and qualified name, and
+    two loops' integrators loaded in one process must not share a symbol.
+    """
+
+    def jit(function):
+        function.__module__ = module
+        function.__qualname__ = f"{function.__name__}"
+        return njit(function, error_model="numpy")
+
+    @jit
     def inputs(t, u, i, uc, ua, uw):
         for k in range(u.size):
             u[k] = uc[i, k] + ua[i, k] * np.cos(uw[i, k] * t) if ua[i, k] != 0.0 else uc[i, k]
 
-    @njit(error_model="numpy")
+    @jit
     def rhs(t, y, out, u, i, uc, ua, uw, pv):
         inputs(t, u, i, uc, ua, uw)
         update(t, y, u, pv[i], out)
 
-    @njit(error_model="numpy")
+    @jit
     def norm(x):
         s = 0.0
         for k in range(x.size):
@@ -228,7 +238,7 @@ def _integrator(update, output, njit):
             status[i] = state
             stop[i] = t
 
-    return njit(run, error_model="numpy")
+    return jit(run)
 
 
 class CompiledLoop:
@@ -362,7 +372,7 @@ def _module_source(traced):
         f"{traced.source}\n"
         "update = njit(update, error_model='numpy')\n"
         "output = njit(output, error_model='numpy')\n"
-        "_run = _integrator(update, output, njit)\n\n\n"
+        "_run = _integrator(update, output, njit, __name__)\n\n\n"
         f"@njit({_SIGNATURE!r}, cache=True, error_model='numpy')\n"
         "def integrate(times, x0s, pv, uc, ua, uw, rtol, atol, max_step, limit, states,\n"
         "              outputs, nfev, status, stop):\n"
