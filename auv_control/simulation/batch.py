@@ -24,6 +24,7 @@ from .._validation import check_choice, check_count, check_names, check_real
 from ..blocks.compose import batch_derivatives
 from ..blocks.loop import loop_block, loop_structure
 from ..blocks.protocol import ModelRangeError, block_of
+from ..blocks.trace import TraceError
 from ..controllers.laws import BOUNDARY_LAYERS
 from ..controllers.sliding_mode import CONTROLLERS, ISMC_LAWS, SMC_LAWS
 from ..vehicles.parameters import SteeringParameters, check_parameters
@@ -35,11 +36,13 @@ from .batch_inputs import (
     per_run,
     steering_coefficients,
 )
+from .kernel import TOO_SMALL_STEP, compile_loop, compiled_available
 from .response import DEFAULT_SOLVER, DIVERGENCE_LIMIT, SimulationError, _time_vector, beyond_limit
 
 __all__ = ["simulate_batch", "BatchResult"]
 
 TOLERANCES = ("per-run", "pooled")
+ENGINES = ("auto", "compiled", "numpy")
 METHODS = ("RK45", "DOP853", "RK23")
 
 #: Runs x output times of one solve by default: its solver and output arrays
@@ -82,8 +85,11 @@ class BatchResult:
     controller : str
         ``'smc'``, ``'ismc'``, or the name of the controller block.
     nfev : int
-        Right-hand-side evaluations, summed over the solves of the chunks
-        (each covers the runs of its chunk).
+        Right-hand-side evaluations: with the numpy engine, summed over the
+        solves of the chunks (each covers the runs of its chunk); with the
+        compiled engine, the most any one run needed.
+    engine : {'numpy', 'compiled'}, optional
+        The engine that integrated the batch (default ``'numpy'``).
     dropped : tuple of str, optional
         The loop's outputs that `simulate_batch` did not keep (its `keep`
         argument); reading one raises AttributeError saying so. Default ().
@@ -117,6 +123,7 @@ class BatchResult:
     state_labels: tuple
     controller: str
     nfev: int
+    engine: str = "numpy"
     dropped: tuple = ()
 
     def __getattr__(self, name):
@@ -248,7 +255,7 @@ def simulate_batch(
     law=None, boundary=None, wrap=None,
     method="RK45", rtol=DEFAULT_SOLVER["rtol"], atol=DEFAULT_SOLVER["atol"],
     tolerance="per-run", max_step=np.inf, limit=DIVERGENCE_LIMIT, period=None, delay=0,
-    keep=None, chunk=None,
+    engine="auto", keep=None, chunk=None,
 ):
     r"""Simulate N closed heading loops, vectorised: one ODE solve per chunk of runs.
 
@@ -341,6 +348,16 @@ def simulate_batch(
         the continuous loop.
     delay : int, optional
         Computation delay [samples], >= 0, with `period` (default 0).
+    engine : {'auto', 'compiled', 'numpy'}, optional
+        ``'compiled'``: the loop's equations traced (:func:`trace_block`)
+        and compiled with numba, every run integrated with its own RK45
+        steps (:func:`compile_loop`); needs numba (``pip install
+        'auv_control[fast]'``), ``method='RK45'``, ``tolerance='per-run'``,
+        a `d` that is not a callable and no `period`. ``'numpy'``: one
+        vectorised ``solve_ivp`` of all runs, for every loop and option.
+        ``'auto'`` (default): compiled when all of that holds and the loop
+        traces, else numpy. The result's ``engine`` says which ran.
+
     keep : sequence of str, optional
         What to keep, by name: outputs of the loop and states (default None:
         every output and every state, ``N (nx + n_out) n_t`` floats). A name
@@ -412,6 +429,15 @@ def simulate_batch(
     same as in a batch that keeps everything. Memory is that of the kept
     arrays plus one chunk's working arrays, whatever ``N``.
 
+    The compiled engine steps each run on its own, exactly as one
+    ``solve_ivp(method='RK45')`` of that run would (the same steps and
+    right-hand-side evaluations; the tests check both), so its results agree
+    with the numpy engine's to the solver's tolerance, not bitwise. Its first
+    use of a loop compiles it (a few seconds); the machine code is cached on
+    disk (see :mod:`auv_control.simulation.kernel`) for later calls and
+    processes. Each run being stepped on its own, its
+    results do not depend on the chunks at all.
+
     For one run, the result agrees with :func:`simulate` on the IO closed
     loop to the solvers' tolerance (the tests check 1e-6 with tight
     tolerances).
@@ -456,6 +482,7 @@ def simulate_batch(
                        ("boundary", boundary), ("wrap", wrap)):
         _gain_value(controller, key, value)
     check_choice("tolerance", tolerance, TOLERANCES)
+    check_choice("engine", engine, ENGINES)
     check_choice("method", method, METHODS)
     rtol = check_real("rtol", rtol, positive=True)
     atol = check_real("atol", atol, positive=True)
@@ -534,10 +561,12 @@ def simulate_batch(
     if period is None and delay != 0:
         raise ValueError(f"delay = {delay!r} samples needs a sampling period; give period")
     solver = {"method": method, "rtol": rtol, "atol": atol, "max_step": max_step}
-    sampled = None
+    sampled = kernel = None
     if period is not None:  # sampled-data control: simulation/sampled.py
         parts = batch_parts(plant, controller, actuator, model=model, **options)
         sampled = (parts, name, period, delay)
+    else:
+        kernel = _kernel(engine, loop, method, tolerance, callable(d))
     per_run_arguments = {"values": values, "reference": reference, "d": d,
                          "d_amplitude": per_run("d_amplitude", d_amplitude),
                          "d_frequency": per_run("d_frequency", d_frequency)}
@@ -550,15 +579,17 @@ def simulate_batch(
         runs = slice(int(first), int(stop))
         states, outputs, nfev = _solve_chunk(
             loop, times, state0[:, runs], _rows_of(per_run_arguments, runs), solver,
-            tolerance == "per-run", limit, int(first) if chunked else None, sampled)
+            tolerance == "per-run", limit, int(first) if chunked else None, sampled, kernel)
         _assemble(result, runs, n_runs, states, outputs, kept_outputs, kept_states, labels,
                   whole=not chunked)
-        result["nfev"] += nfev
+        # numpy: the solves' evaluations add up; compiled: the most any run needed.
+        result["nfev"] = max(result["nfev"], nfev) if kernel else result["nfev"] + nfev
     state_labels = labels if kept_states is None else kept_states
     dropped = tuple(k for k in loop.outputs if k not in result["outputs"])
     return BatchResult(time=times, states=result["states"], outputs=result["outputs"],
                        state_labels=tuple(state_labels), controller=name,
-                       nfev=int(result["nfev"]), dropped=dropped)
+                       nfev=int(result["nfev"]), engine="compiled" if kernel else "numpy",
+                       dropped=dropped)
 
 
 def _kept(keep, loop):
@@ -603,7 +634,7 @@ def _rows_of(arguments, runs):
 
 
 def _solve_chunk(loop, times, state0, arguments, solver, per_run_tolerance, limit, first,
-                 sampled):
+                 sampled, kernel):
     """States (n, nx, n_t), outputs and RHS evaluations of the runs of one solve.
 
     `first` is the index in the batch of the chunk's first run (None for a
@@ -638,37 +669,17 @@ def _solve_chunk(loop, times, state0, arguments, solver, per_run_tolerance, limi
                             solver, per_run_tolerance, limit, first=first)
         return res.states, dict(res.outputs), res.nfev
     offset = first or 0
-    rhs = batch_derivatives(loop, n_runs, inputs, values)
-    scale = np.sqrt(n_runs) if per_run_tolerance else 1.0
-    try:
-        with np.errstate(over="ignore", invalid="ignore"):
-            sol = solve_ivp(
-                rhs, (times[0], times[-1]), state0.ravel(), method=solver["method"],
-                t_eval=times, rtol=solver["rtol"] / scale, atol=solver["atol"] / scale,
-                max_step=solver["max_step"],
-            )
-    except ModelRangeError as err:  # a block's equations left their range
-        raise SimulationError(
-            f"batched simulation: {err.reason}: a run left the model's range",
-            times[0] if err.time is None else err.time, err.state,
-        ) from err
+    if kernel is not None:
+        states, outputs, nfev = _run_compiled(
+            kernel, loop, times, state0, values, reference, arguments["d"],
+            arguments["d_amplitude"], arguments["d_frequency"], n_runs, solver["rtol"],
+            solver["atol"], solver["max_step"], limit, offset)
+    else:
+        states, outputs, nfev = _run_numpy(
+            loop, times, state0, values, reference, disturbance, steady, inputs, n_runs,
+            solver["method"], solver["rtol"], solver["atol"], solver["max_step"],
+            per_run_tolerance, offset)
     labels = loop.states
-    nx = len(labels)
-    if sol.status != 0 or sol.y.shape[1] != times.size:
-        last = sol.y[:, -1].reshape(nx, n_runs) if sol.y.size else state0
-        run = int(np.argmax(np.nan_to_num(np.abs(last), nan=np.inf).max(axis=0)))
-        raise SimulationError(
-            f"batched integration failed ({sol.message}); run {offset + run} has the largest "
-            "state",
-            sol.t[-1] if sol.t.size else times[0],
-            dict(zip(labels, last[:, run].tolist(), strict=True)),
-            hint="a perturbation or gains that make a loop diverge can cause this; "
-            "check params and gains",
-        )
-    states = sol.y.reshape(nx, n_runs, times.size).transpose(1, 0, 2)
-    nfev = int(sol.nfev)
-    with np.errstate(over="ignore", invalid="ignore"):
-        outputs = _outputs(loop, times, states, values, reference, disturbance, steady)
     bad = beyond_limit(states, limit).any(axis=1)
     for value in outputs.values():
         bad |= beyond_limit(value, limit)
@@ -682,6 +693,96 @@ def _solve_chunk(loop, times, state0, arguments, solver, per_run_tolerance, limi
             hint="the loop diverged; check params and gains",
         )
     return states, outputs, nfev
+
+
+def _kernel(engine, loop, method, tolerance, callable_d):
+    """The compiled loop for `engine`, or None for the numpy engine."""
+    if engine == "numpy":
+        return None
+
+    reasons = []
+    if method != "RK45":
+        reasons.append(f"method={method!r} (it integrates with RK45)")
+    if tolerance != "per-run":
+        reasons.append(f"tolerance={tolerance!r} (each run has its own steps)")
+    if callable_d:
+        reasons.append("a callable d (it takes constant and cosine disturbances)")
+    if not compiled_available():
+        reasons.append("numba, which is not installed (pip install 'auv_control[fast]')")
+    if not reasons:
+        try:
+            return compile_loop(loop)
+        except TraceError as err:
+            reasons.append(str(err))
+    if engine == "compiled":
+        raise ValueError(f"engine='compiled' cannot run this batch: {'; '.join(reasons)}; "
+                         "use engine='numpy' or 'auto'")
+    return None
+
+
+def _run_compiled(kernel, loop, times, state0, values, reference, d, d_amplitude,
+                  d_frequency, n_runs, rtol, atol, max_step, limit, offset=0):
+    """States (N, nx, n_t), outputs by name (N, n_t) and nfev from the compiled kernel."""
+    column = lambda v: np.broadcast_to(np.asarray(v, dtype=float), (n_runs,))  # noqa: E731
+    p = {**loop.params, **values}
+    params = np.stack([column(p[k]) for k in kernel.traced.params], axis=1)
+    shape = (n_runs, len(loop.inputs))
+    c, a, w = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    c[:, loop.inputs.index("psi_d")] = column(reference)
+    if "d" in loop.inputs:
+        k = loop.inputs.index("d")
+        c[:, k], a[:, k], w[:, k] = column(d), column(d_amplitude), column(d_frequency)
+    states, ys, nfev, status, stop = kernel.run(
+        times, state0.T, params, (c, a, w), rtol=rtol, atol=atol, max_step=max_step,
+        limit=limit)
+    failed = np.flatnonzero(status == TOO_SMALL_STEP)
+    if failed.size:
+        run = int(failed[0])
+        good = max(int(np.searchsorted(times, stop[run], side="right")) - 1, 0)
+        raise SimulationError(
+            f"batched integration failed (required step size is less than spacing between "
+            f"numbers); run {offset + run} is the first that failed",
+            float(stop[run]), dict(zip(loop.states, states[run, :, good].tolist(), strict=True)),
+            hint="a perturbation or gains that make a loop diverge can cause this; "
+            "check params and gains",
+        )
+    outputs = {name: ys[:, j] for j, name in enumerate(loop.outputs)}
+    return states, outputs, int(nfev.max(initial=0))
+
+
+def _run_numpy(loop, times, state0, values, reference, disturbance, steady, inputs, n_runs,
+               method, rtol, atol, max_step, per_run_tolerance, offset=0):
+    """States (N, nx, n_t), outputs by name (N, n_t) and nfev from one solve_ivp."""
+    labels = loop.states
+    rhs = batch_derivatives(loop, n_runs, inputs, values)
+    scale = np.sqrt(n_runs) if per_run_tolerance else 1.0
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            sol = solve_ivp(
+                rhs, (times[0], times[-1]), state0.ravel(), method=method, t_eval=times,
+                rtol=rtol / scale, atol=atol / scale, max_step=max_step,
+            )
+    except ModelRangeError as err:  # a block's equations left their range
+        raise SimulationError(
+            f"batched simulation: {err.reason}: a run left the model's range",
+            times[0] if err.time is None else err.time, err.state,
+        ) from err
+    nx = len(labels)
+    if sol.status != 0 or sol.y.shape[1] != times.size:
+        last = sol.y[:, -1].reshape(nx, n_runs) if sol.y.size else state0
+        run = int(np.argmax(np.nan_to_num(np.abs(last), nan=np.inf).max(axis=0)))
+        raise SimulationError(
+            f"batched integration failed ({sol.message}); run {offset + run} has the largest "
+            "state",
+            sol.t[-1] if sol.t.size else times[0],
+            dict(zip(labels, last[:, run].tolist(), strict=True)),
+            hint="a perturbation or gains that make a loop diverge can cause this; "
+            "check params and gains",
+        )
+    states = sol.y.reshape(nx, n_runs, times.size).transpose(1, 0, 2)
+    with np.errstate(over="ignore", invalid="ignore"):
+        outputs = _outputs(loop, times, states, values, reference, disturbance, steady)
+    return states, outputs, int(sol.nfev)
 
 
 def _row_of(value, states):
