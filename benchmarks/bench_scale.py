@@ -104,16 +104,16 @@ def child(kind, n):
         per_run = (mc.factors.nbytes + mc.final_error.nbytes + mc.converged.nbytes
                    + mc.diverged.nbytes + sum(v.nbytes for v in mc.params.values())
                    + sum(v.nbytes for v in mc.metrics.values())) / n
-        what = (f"monte_carlo({n}, workers=2): result's per-run arrays {per_run:.0f} bytes/run, "
-                f"headings kept: {mc.psi is not None}")
+        what = (f"monte_carlo({n}, workers=2), engine 'auto': result's per-run arrays "
+                f"{per_run:.0f} bytes/run, headings kept: {mc.psi is not None}")
     else:
         rng = np.random.default_rng(SEED)
         p = SteeringParameters.paper()
         params = {f: getattr(p, f) * (1 + 0.2 * (2 * rng.random(n) - 1)) for f in UNCERTAIN}
         res = simulate_batch(np.linspace(0.0, 20.0, 101), params, x0=[0, 0, 1.0],
                              keep=("psi",))
-        what = (f"simulate_batch({n} runs, 101 output times, keep=('psi',)): kept "
-                f"{res.psi.nbytes / 2**20:.0f} MiB")
+        what = (f"simulate_batch({n} runs, 101 output times, keep=('psi',)), "
+                f"{res.engine} engine: kept {res.psi.nbytes / 2**20:.0f} MiB")
     builtins.print(f"{what}|{time.perf_counter() - start:.1f}|"
                    f"{peak_bytes(resource.RUSAGE_SELF)}|{peak_bytes(resource.RUSAGE_CHILDREN)}")
 

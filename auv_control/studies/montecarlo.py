@@ -40,9 +40,9 @@ SAMPLERS = ("uniform", "corners", "lhs")
 #: Percentiles [%] of the heading envelope (with the min and max).
 PERCENTILES = (5.0, 25.0, 50.0, 75.0, 95.0)
 
-#: Most runs of a chunk by default: the cheapest per run of a batched solve here
-#: (at 500 runs the per-call overhead costs 1.5x; beyond, the per-run tolerance's
-#: extra steps outweigh what they share).
+#: Most runs of a chunk by default: the cheapest per run of the numpy engine's
+#: batched solve (smaller chunks pay its per-call overhead more often, larger ones
+#: the per-run tolerance's extra steps); the compiled engine hardly cares.
 CHUNK_SIZE = 2000
 
 #: Default convergence threshold [rad] on the final and steady-state |e1|.
@@ -439,12 +439,14 @@ def monte_carlo(
     chunk_size : int, optional
         Runs per batched solve, >= 1 (the last chunk holds the rest).
         Default: ``n`` split into ``ceil(n / 2000)`` chunks as even as can
-        be, at most 2,000 runs each (the cheapest size
-        per run here); the layout depends on ``n`` alone, never on the
-        executor. Memory per chunk, in the process that simulates it, is
-        about ``chunk_size * n_t * 150`` bytes, ``n_t`` the output times
-        (641 for 20 s: some 190 MB at 2,000 runs); the results depend on it
-        within the solver's tolerance, and not at all on the executor.
+        be, at most 2,000 runs each (the cheapest size per run for the
+        numpy engine); the layout depends on ``n`` alone, never on the
+        executor or the number of workers. Memory per chunk, in the process
+        that simulates it, is about ``chunk_size * n_t * 150`` bytes,
+        ``n_t`` the output times (641 for 20 s). With the numpy engine the
+        results depend on the layout within the solver's tolerance (the
+        runs of a chunk share their steps), with the compiled engine not at
+        all, and on the executor never.
     keep_psi : bool, optional
         Keep every run's heading on the coarse grid (``n * grid`` floats),
         which the envelope's percentiles need. Default: keep when
@@ -510,8 +512,8 @@ def monte_carlo(
     same metrics to the solver's tolerance.
 
     The samples are all drawn up front from `seed` (``n * k`` floats), so the
-    chunks carry no random state: serial, thread, process and dask runs give
-    identical results.
+    chunks carry no random state: serial, thread, process and dask runs, on
+    any number of workers, give identical results.
 
     Examples
     --------
