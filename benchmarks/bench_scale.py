@@ -193,7 +193,10 @@ def main():
     agree = same(serial, pooled) and same(serial, clustered)
     chunk = serial.settings["chunk_size"]
     worst = serial.summary["worst_settling_time"]
-    print(f"study: {n} runs in chunks of at most {chunk}, seed {SEED}: "
+    from auv_control.simulation.kernel import compiled_available
+
+    engine = "compiled" if compiled_available() else "numpy"
+    print(f"study: {n} runs in chunks of at most {chunk}, seed {SEED}, {engine} engine: "
           f"{serial.summary['fraction_converged']:.1%} converged, worst settling time "
           f"{worst['value']:.3f} s (run {worst['run']}); serial, workers and dask results "
           f"identical: {'yes' if agree else 'NO'}")
