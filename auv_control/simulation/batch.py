@@ -36,7 +36,7 @@ from .batch_inputs import (
     per_run,
     steering_coefficients,
 )
-from .kernel import TOO_SMALL_STEP, compile_loop, compiled_available
+from .kernel import DIVERGED, TOO_SMALL_STEP, compile_loop, compiled_available
 from .response import DEFAULT_SOLVER, DIVERGENCE_LIMIT, SimulationError, _time_vector, beyond_limit
 
 __all__ = ["simulate_batch", "BatchResult"]
@@ -532,20 +532,23 @@ def simulate_batch(
             loop, times, state0, values, reference, disturbance, steady, inputs, n_runs,
             method, rtol, atol, max_step, tolerance)
         used = "numpy"
-    bad = beyond_limit(states, limit).any(axis=1)
-    for value in outputs.values():
-        bad |= beyond_limit(value, limit)
-    if np.any(bad):
-        run, k = np.unravel_index(int(np.argmax(bad.ravel())), bad.shape)
-        good = max(k - 1, 0)
-        raise SimulationError(
-            f"batched simulation: run {run} diverged (a state or output is non-finite or "
-            f"beyond {limit:g})",
-            times[good], dict(zip(labels, states[run, :, good].tolist(), strict=True)),
-            hint="the loop diverged; check params and gains",
-        )
+        bad = beyond_limit(states, limit).any(axis=1)
+        for value in outputs.values():
+            bad |= beyond_limit(value, limit)
+        if np.any(bad):
+            run, k = np.unravel_index(int(np.argmax(bad.ravel())), bad.shape)
+            _diverged(run, times, max(k - 1, 0), labels, states, limit)
     return BatchResult(time=times, states=states, outputs=outputs, state_labels=labels,
                        controller=name, nfev=nfev, engine=used)
+
+
+def _diverged(run, times, good, labels, states, limit):
+    raise SimulationError(
+        f"batched simulation: run {run} diverged (a state or output is non-finite or "
+        f"beyond {limit:g})",
+        times[good], dict(zip(labels, states[run, :, good].tolist(), strict=True)),
+        hint="the loop diverged; check params and gains",
+    )
 
 
 def _kernel(engine, loop, method, tolerance, callable_d):
@@ -599,6 +602,12 @@ def _run_compiled(kernel, loop, times, state0, values, reference, d, d_amplitude
             hint="a perturbation or gains that make a loop diverge can cause this; "
             "check params and gains",
         )
+    diverged = np.flatnonzero(status == DIVERGED)
+    if diverged.size:  # the kernel checked every state and output at the output times
+        run = int(diverged[0])
+        reached = int(np.argmax(np.isnan(states[run, 0]))) if np.isnan(states[run, 0, -1]) \
+            else times.size
+        _diverged(run, times, max(reached - 1, 0), loop.states, states, limit)
     outputs = {name: ys[:, j] for j, name in enumerate(loop.outputs)}
     return states, outputs, int(nfev.max(initial=0))
 

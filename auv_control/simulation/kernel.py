@@ -115,7 +115,7 @@ def _integrator(update, output, njit, module):
         n_runs, nx = x0s.shape
         nt = times.size
         t0, t_bound = times[0], times[-1]
-        K = np.empty((7, nx))
+        K, Q = np.empty((7, nx)), np.empty((nx, 4))
         y, y_new, y_tmp = np.empty(nx), np.empty(nx), np.empty(nx)
         f, scale, err = np.empty(nx), np.empty(nx), np.empty(nx)
         u = np.empty(uc.shape[1])
@@ -208,30 +208,47 @@ def _integrator(update, output, njit, module):
                         rejected = True
                 if state != FINISHED:
                     break
-                # Dense output (scipy's RkDenseOutput) at the output times in (t, t_new].
+                # Dense output (scipy's RkDenseOutput, Q = K^T P once per step) at the
+                # output times in (t, t_new]; each point's states and outputs checked
+                # against the bound there, as the numpy engine checks them afterwards.
+                if j < nt and times[j] <= t_new:
+                    for k in range(nx):
+                        for m in range(4):
+                            q = 0.0
+                            for s in range(7):
+                                q += K[s, k] * _P[s, m]
+                            Q[k, m] = q
                 while j < nt and times[j] <= t_new:
                     x = (times[j] - t) / h
                     for k in range(nx):
                         acc, p = 0.0, 1.0
                         for m in range(4):
                             p *= x
-                            q = 0.0
-                            for s in range(7):
-                                q += K[s, k] * _P[s, m]
-                            acc += q * p
+                            acc += Q[k, m] * p
                         y_at[k] = states[i, k, j] = h * acc + y[k]
                     inputs(times[j], u, i, uc, ua, uw)
                     output(times[j], y_at, u, pv[i], y_out)
                     outputs[i, :, j] = y_out
+                    for k in range(nx):
+                        if not abs(y_at[k]) <= limit:  # beyond the bound, or not a number
+                            state = DIVERGED
+                    for k in range(y_out.size):
+                        if not abs(y_out[k]) <= limit:
+                            state = DIVERGED
+                    if state != FINISHED:
+                        break
                     j += 1
+                if state != FINISHED:
+                    break
                 t = t_new
                 y[:] = y_new
                 f[:] = K[6]
                 for k in range(nx):
-                    if not abs(y[k]) <= limit:  # beyond the bound, or not a number
+                    if not abs(y[k]) <= limit:  # between output times
                         state = DIVERGED
                 if state != FINISHED:
                     break
+            # A stopped run: NaN from the first point it did not reach or passed the bound.
             states[i, :, j:] = np.nan
             outputs[i, :, j:] = np.nan
             nfev[i] = calls
@@ -287,12 +304,14 @@ class CompiledLoop:
         max_step : float, optional
             Largest step [s].
         limit : float, optional
-            A run stops (status 2) once a state passes it in magnitude.
+            A run stops (status 2) once a state passes it in magnitude, or a
+            state or output at an output time does (or is not a number).
 
         Returns
         -------
         states : ndarray, shape (N, nx, n_t)
-            NaN after a run stopped.
+            NaN from the first output time a run did not reach or passed
+            `limit` at.
         outputs : ndarray, shape (N, ny, n_t)
             The block's outputs at the output times; NaN after a run stopped.
         nfev : ndarray of int, shape (N,)
