@@ -80,12 +80,20 @@ def test_traced_code_is_the_numpy_equations_to_the_bit(name):
         (lambda t, x, u, p: [float(u[0])], "converted to a Python number"),
         (lambda t, x, u, p: [np.interp(u[0], [0, 1], [0, 1])], "np.interp is not among"),
         (lambda t, x, u, p: [u[0], u[0]], "returned 2 entries for 1"),
+        (lambda t, x, u, p: [u[0].conjugate()], "AttributeError on a traced value"),
     ],
 )
 def test_untraceable_equations_are_refused_with_the_reason(output, match):
     block = Block("odd", ["e"], ["u"], output=output)
     with pytest.raises(TraceError, match=f"block 'odd' cannot be compiled: .*{match}"):
         trace_block(block)
+
+
+def test_the_6dof_plant_is_refused_with_its_reason():
+    # Its range checks test the state's values (np.all(np.isfinite(...))): not traceable,
+    # so the batch engines would integrate it with numpy.
+    with pytest.raises(TraceError, match="block 'remus6dof' cannot be compiled"):
+        trace_block(block_of(ac.remus6dof_plant()))
 
 
 def _run_params(loop, n_runs, seed):

@@ -364,7 +364,8 @@ def trace_block(block):
     ------
     TraceError
         If the equations do something that cannot be recorded (see the
-        module's description); the message names the block and the reason.
+        module's description), or raise on a traced value; the message names
+        the block and the reason.
 
     Examples
     --------
@@ -381,11 +382,16 @@ def trace_block(block):
     names = tuple(block.params)
     p = {name: graph.node("p", k) for k, name in enumerate(names)}
     parts = []
-    with np.errstate(all="ignore"):
-        if block.states:
-            dx = _entries(graph, block.update(t, x, u, p), len(block.states), "update")
-            parts.append(_function("update", graph, dx))
-        y = _entries(graph, block.outputs_of(t, x, u, p), len(block.outputs), "output")
-        parts.append(_function("output", graph, y))
+    try:
+        with np.errstate(all="ignore"):
+            if block.states:
+                dx = _entries(graph, block.update(t, x, u, p), len(block.states), "update")
+                parts.append(_function("update", graph, dx))
+            y = _entries(graph, block.outputs_of(t, x, u, p), len(block.outputs), "output")
+            parts.append(_function("output", graph, y))
+    except TraceError:
+        raise
+    except Exception as exc:  # the equations did something to a symbol it cannot do
+        graph.fail(f"{type(exc).__name__} on a traced value: {exc}")
     return TracedBlock(block.name, names, "\n".join(parts), len(block.states),
                        len(block.inputs), len(block.outputs))
