@@ -213,44 +213,7 @@ def compose(
         n += len(b.states)
     with_states = [i for i, b in enumerate(blocks) if b.states]
 
-    # The evaluation plan, precomputed: per block its state slice, functions and the
-    # sources of its inputs as (external?, index, output index).
-    routes = [tuple((src[0] == "u", src[1], src[2] if src[0] == "y" else 0)
-                    for src in source[i]) for i in range(len(blocks))]
-    plan = [(i, slice(*offsets[i]), blocks[i].feedthrough, blocks[i].output, routes[i],
-             [0.0] * len(blocks[i].inputs)) for i in order]
-    stateful = [(i, slice(*offsets[i]), blocks[i].update) for i in with_states]
-    count = len(blocks)
-
-    def route(i, u, ys):
-        return [u[k] if ext else ys[k][j] for ext, k, j in routes[i]]
-
-    def signals(t, x, u, p):
-        # Outputs in evaluation order; a block without feedthrough gets zeros
-        # for inputs its output must not read (as python-control's first pass).
-        ys, us = [None] * count, [None] * count
-        for i, cut, feedthrough, out, inputs, zeros in plan:
-            if feedthrough:
-                ui = us[i] = [u[k] if ext else ys[k][j] for ext, k, j in inputs]
-            else:
-                ui = zeros
-            ys[i] = x[cut] if out is None else out(t, x[cut], ui, p)
-        return ys, us
-
-    def update(t, x, u, p):
-        ys, us = signals(t, x, u, p)
-        if len(stateful) == 1:  # one stateful block: its derivative as it is
-            i, cut, fn = stateful[0]
-            return fn(t, x[cut], us[i] if us[i] is not None else route(i, u, ys), p)
-        dx = []
-        for i, cut, fn in stateful:
-            dx.extend(fn(t, x[cut], us[i] if us[i] is not None else route(i, u, ys), p))
-        return dx
-
-    def output(t, x, u, p):
-        ys, _ = signals(t, x, u, p)
-        return [ys[i][j] for i, j in picked]
-
+    update, output = _routing(blocks, source, order, offsets, with_states, picked, name)
     depends = _input_dependence(blocks, source, order)
     return Block(
         name,
@@ -262,6 +225,55 @@ def compose(
         params=params,
         feedthrough=any(depends[i] for i, _ in picked),
     )
+
+
+def _routing(blocks, source, order, offsets, with_states, picked, name):
+    """The composite's ``update`` and ``output``: the evaluation plan as straight-line code.
+
+    Generated once per composition (no loop over the plan, no look-ups per
+    call): each block's output in evaluation order, a block without
+    feedthrough given zeros for its inputs (as python-control's first pass),
+    then the derivatives of the blocks with states, in the order of `blocks`.
+    """
+    namespace = {}
+    lines, ready = [], set()
+
+    def inputs_of(i):
+        return "[" + ", ".join(f"u[{s[1]}]" if s[0] == "u" else f"y{s[1]}[{s[2]}]"
+                               for s in source[i]) + "]"
+
+    cut = {i: f"x[{offsets[i][0]}:{offsets[i][1]}]" for i in range(len(blocks))}
+    for i in order:
+        block = blocks[i]
+        if block.output is None:  # full-state output: the block's states
+            lines.append(f"y{i} = {cut[i]}")
+            continue
+        namespace[f"out{i}"] = block.output
+        if block.feedthrough:
+            lines.append(f"u{i} = {inputs_of(i)}")
+            ready.add(i)
+            argument = f"u{i}"
+        else:
+            namespace[f"zeros{i}"] = [0.0] * len(block.inputs)
+            argument = f"zeros{i}"
+        lines.append(f"y{i} = out{i}(t, {cut[i]}, {argument}, p)")
+    body = []
+    for i in with_states:
+        namespace[f"upd{i}"] = blocks[i].update
+        argument = f"u{i}" if i in ready else inputs_of(i)
+        body.append(f"d{i} = upd{i}(t, {cut[i]}, {argument}, p)")
+    if len(with_states) == 1:  # one stateful block: its derivative as it is
+        body.append(f"return d{with_states[0]}")
+    else:
+        body.append("return [" + ", ".join(f"*d{i}" for i in with_states) + "]")
+    result = "return [" + ", ".join(f"y{i}[{j}]" for i, j in picked) + "]"
+    indent = "\n    "
+    source_code = (
+        f"def update(t, x, u, p):{indent}{indent.join(lines + body)}\n\n"
+        f"def output(t, x, u, p):{indent}{indent.join(lines + [result])}\n"
+    )
+    exec(compile(source_code, f"<compose {name}>", "exec"), namespace)  # noqa: S102
+    return namespace["update"] if with_states else None, namespace["output"]
 
 
 def _evaluation_order(blocks, source):
