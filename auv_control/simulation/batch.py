@@ -605,9 +605,8 @@ def _run_compiled(kernel, loop, times, state0, values, reference, d, d_amplitude
     diverged = np.flatnonzero(status == DIVERGED)
     if diverged.size:  # the kernel checked every state and output at the output times
         run = int(diverged[0])
-        reached = int(np.argmax(np.isnan(states[run, 0]))) if np.isnan(states[run, 0, -1]) \
-            else times.size
-        _diverged(run, times, max(reached - 1, 0), loop.states, states, limit)
+        first_bad = int(np.searchsorted(times, stop[run], side="left"))
+        _diverged(run, times, max(first_bad - 1, 0), loop.states, states, limit)
     outputs = {name: ys[:, j] for j, name in enumerate(loop.outputs)}
     return states, outputs, int(nfev.max(initial=0))
 

@@ -151,6 +151,7 @@ def _integrator(update, output, njit, module):
             h_abs = min(100 * h0, h1, interval, max_step)
 
             j = 0
+            t_end = t
             state = FINISHED
             while t != t_bound:
                 # scipy.integrate._ivp.rk.RungeKutta._step_impl
@@ -235,12 +236,13 @@ def _integrator(update, output, njit, module):
                     for k in range(y_out.size):
                         if not abs(y_out[k]) <= limit:
                             state = DIVERGED
-                    if state != FINISHED:
-                        break
                     j += 1
+                    if state != FINISHED:  # kept: the point where it passed the bound
+                        t_end = times[j - 1]
+                        break
                 if state != FINISHED:
                     break
-                t = t_new
+                t = t_end = t_new
                 y[:] = y_new
                 f[:] = K[6]
                 for k in range(nx):
@@ -253,7 +255,7 @@ def _integrator(update, output, njit, module):
             outputs[i, :, j:] = np.nan
             nfev[i] = calls
             status[i] = state
-            stop[i] = t
+            stop[i] = t_end
 
     return jit(run)
 
@@ -310,8 +312,8 @@ class CompiledLoop:
         Returns
         -------
         states : ndarray, shape (N, nx, n_t)
-            NaN from the first output time a run did not reach or passed
-            `limit` at.
+            NaN after the last output time a run reached (for a run that
+            passed `limit` at an output time, that time's values are kept).
         outputs : ndarray, shape (N, ny, n_t)
             The block's outputs at the output times; NaN after a run stopped.
         nfev : ndarray of int, shape (N,)
@@ -319,7 +321,8 @@ class CompiledLoop:
         status : ndarray of int, shape (N,)
             0 finished, -1 step too small, 2 diverged.
         stop : ndarray, shape (N,)
-            Time each run ended [s].
+            Time each run ended [s]: the final time, the output time at
+            which it passed `limit`, or the step's end where it did.
 
         Examples
         --------
