@@ -158,14 +158,17 @@ def test_compiled_engine_is_accurate_to_its_tolerance(controller):
 
 
 def test_auto_uses_the_compiled_engine_when_it_can_and_says_so():
-    assert simulate_batch(1.0).engine == "compiled"
-    assert simulate_batch(1.0, method="DOP853").engine == "numpy"
-    assert simulate_batch(1.0, tolerance="pooled").engine == "numpy"
-    assert simulate_batch(1.0, d=lambda t: 0.0).engine == "numpy"
+    many = {"psi_d": np.zeros(batch_module.AUTO_COMPILED_RUNS)}
+    assert simulate_batch([0.0, 0.5], **many).engine == "compiled"
+    assert simulate_batch([0.0, 0.5], psi_d=np.zeros(999)).engine == "numpy"  # not worth it
+    assert simulate_batch(1.0, engine="compiled").engine == "compiled"
+    assert simulate_batch(0.5, method="DOP853", **many).engine == "numpy"
+    assert simulate_batch(0.5, tolerance="pooled", **many).engine == "numpy"
+    assert simulate_batch(0.5, d=lambda t: 0.0, **many).engine == "numpy"
     # A table look-up: valid numpy equations, but np.interp is not traced.
     table = Block("table", ["psi_d", "r", "psi"], ["tau"],
                   output=lambda t, x, u, p: [np.interp(u[2] - u[0], [-1, 1], [20, -20])])
-    res = simulate_batch(1.0, controller=table, x0=[0, 0, 0.1])
+    res = simulate_batch([0.0, 0.5], controller=table, x0=[0, 0, 0.1], **many)
     assert res.engine == "numpy"
     with pytest.raises(ValueError, match="engine='compiled' cannot run this batch: block "
                        "'batch' cannot be compiled: np.interp is not among"):
@@ -179,7 +182,7 @@ def test_auto_uses_the_compiled_engine_when_it_can_and_says_so():
 
 def test_without_numba_the_numpy_engine_runs(monkeypatch):
     monkeypatch.setattr(batch_module, "compiled_available", lambda: False)
-    assert simulate_batch(1.0).engine == "numpy"
+    assert simulate_batch([0.0, 0.5], psi_d=np.zeros(1000)).engine == "numpy"
     with pytest.raises(ValueError, match=r"numba, which is not installed \(pip install "
                        r"'auv_control\[fast\]'\)"):
         simulate_batch(1.0, engine="compiled")

@@ -43,6 +43,9 @@ __all__ = ["simulate_batch", "BatchResult"]
 
 TOLERANCES = ("per-run", "pooled")
 ENGINES = ("auto", "compiled", "numpy")
+#: The smallest batch that ``engine='auto'`` compiles: below it the numpy engine
+#: costs less than a loop's first compilation (seconds; cached afterwards).
+AUTO_COMPILED_RUNS = 1000
 METHODS = ("RK45", "DOP853", "RK23")
 
 #: The loop inputs the batch engine drives, and their values when not given.
@@ -330,8 +333,10 @@ def simulate_batch(
         'auv_control[fast]'``), ``method='RK45'``, ``tolerance='per-run'``,
         a `d` that is not a callable and no `period`. ``'numpy'``: one
         vectorised ``solve_ivp`` of all runs, for every loop and option.
-        ``'auto'`` (default): compiled when all of that holds and the loop
-        traces, else numpy. The result's ``engine`` says which ran.
+        ``'auto'`` (default): compiled for 1,000 runs or more when all of
+        that holds and the loop traces, else numpy (a smaller batch costs
+        less with numpy than a loop's first compilation). The result's
+        ``engine`` says which ran.
 
     Returns
     -------
@@ -521,7 +526,7 @@ def simulate_batch(
         return sampled_batch(*parts, loop, name, times, period, delay, inputs, values, state0,
                              {"method": method, "rtol": rtol, "atol": atol,
                               "max_step": max_step}, tolerance == "per-run", limit)
-    kernel = _kernel(engine, loop, method, tolerance, callable(d))
+    kernel = _kernel(engine, loop, method, tolerance, callable(d), n_runs)
     if kernel is not None:
         states, outputs, nfev = _run_compiled(
             kernel, loop, times, state0, values, reference, d, d_amplitude, d_frequency,
@@ -551,9 +556,9 @@ def _diverged(run, times, good, labels, states, limit):
     )
 
 
-def _kernel(engine, loop, method, tolerance, callable_d):
+def _kernel(engine, loop, method, tolerance, callable_d, n_runs):
     """The compiled loop for `engine`, or None for the numpy engine."""
-    if engine == "numpy":
+    if engine == "numpy" or (engine == "auto" and n_runs < AUTO_COMPILED_RUNS):
         return None
 
     reasons = []
