@@ -36,13 +36,16 @@ from .batch_inputs import (
     per_run,
     steering_coefficients,
 )
-from .kernel import TOO_SMALL_STEP, compile_loop, compiled_available
+from .kernel import DIVERGED, TOO_SMALL_STEP, compile_loop, compiled_available
 from .response import DEFAULT_SOLVER, DIVERGENCE_LIMIT, SimulationError, _time_vector, beyond_limit
 
 __all__ = ["simulate_batch", "BatchResult"]
 
 TOLERANCES = ("per-run", "pooled")
 ENGINES = ("auto", "compiled", "numpy")
+#: The smallest batch that ``engine='auto'`` compiles: below it the numpy engine
+#: costs less than a loop's first compilation (seconds; cached afterwards).
+AUTO_COMPILED_RUNS = 1000
 METHODS = ("RK45", "DOP853", "RK23")
 
 #: Runs x output times of one solve by default: its solver and output arrays
@@ -355,8 +358,10 @@ def simulate_batch(
         'auv_control[fast]'``), ``method='RK45'``, ``tolerance='per-run'``,
         a `d` that is not a callable and no `period`. ``'numpy'``: one
         vectorised ``solve_ivp`` of all runs, for every loop and option.
-        ``'auto'`` (default): compiled when all of that holds and the loop
-        traces, else numpy. The result's ``engine`` says which ran.
+        ``'auto'`` (default): compiled for 1,000 runs or more when all of
+        that holds and the loop traces, else numpy (a smaller batch costs
+        less with numpy than a loop's first compilation). The result's
+        ``engine`` says which ran.
 
     keep : sequence of str, optional
         What to keep, by name: outputs of the loop and states (default None:
@@ -435,8 +440,8 @@ def simulate_batch(
     with the numpy engine's to the solver's tolerance, not bitwise. Its first
     use of a loop compiles it (a few seconds); the machine code is cached on
     disk (see :mod:`auv_control.simulation.kernel`) for later calls and
-    processes. Each run being stepped on its own, its
-    results do not depend on the chunks at all.
+    processes. Each run being stepped on its own, its results do not depend
+    on the chunks at all.
 
     For one run, the result agrees with :func:`simulate` on the IO closed
     loop to the solvers' tolerance (the tests check 1e-6 with tight
@@ -566,7 +571,7 @@ def simulate_batch(
         parts = batch_parts(plant, controller, actuator, model=model, **options)
         sampled = (parts, name, period, delay)
     else:
-        kernel = _kernel(engine, loop, method, tolerance, callable(d))
+        kernel = _kernel(engine, loop, method, tolerance, callable(d), n_runs)
     per_run_arguments = {"values": values, "reference": reference, "d": d,
                          "d_amplitude": per_run("d_amplitude", d_amplitude),
                          "d_frequency": per_run("d_frequency", d_frequency)}
@@ -679,25 +684,28 @@ def _solve_chunk(loop, times, state0, arguments, solver, per_run_tolerance, limi
             loop, times, state0, values, reference, disturbance, steady, inputs, n_runs,
             solver["method"], solver["rtol"], solver["atol"], solver["max_step"],
             per_run_tolerance, offset)
-    labels = loop.states
-    bad = beyond_limit(states, limit).any(axis=1)
-    for value in outputs.values():
-        bad |= beyond_limit(value, limit)
-    if np.any(bad):
-        run, k = np.unravel_index(int(np.argmax(bad.ravel())), bad.shape)
-        good = max(k - 1, 0)
-        raise SimulationError(
-            f"batched simulation: run {offset + run} diverged (a state or output is non-finite "
-            f"or beyond {limit:g})",
-            times[good], dict(zip(labels, states[run, :, good].tolist(), strict=True)),
-            hint="the loop diverged; check params and gains",
-        )
+        bad = beyond_limit(states, limit).any(axis=1)  # the kernel checks its own
+        for value in outputs.values():
+            bad |= beyond_limit(value, limit)
+        if np.any(bad):
+            run, k = np.unravel_index(int(np.argmax(bad.ravel())), bad.shape)
+            _diverged(run, times, max(k - 1, 0), loop.states, states, limit, offset)
     return states, outputs, nfev
 
 
-def _kernel(engine, loop, method, tolerance, callable_d):
+def _diverged(run, times, good, labels, states, limit, offset=0):
+    """Raise the error of run `run` of a chunk whose first run is `offset` in the batch."""
+    raise SimulationError(
+        f"batched simulation: run {offset + run} diverged (a state or output is non-finite or "
+        f"beyond {limit:g})",
+        times[good], dict(zip(labels, states[run, :, good].tolist(), strict=True)),
+        hint="the loop diverged; check params and gains",
+    )
+
+
+def _kernel(engine, loop, method, tolerance, callable_d, n_runs):
     """The compiled loop for `engine`, or None for the numpy engine."""
-    if engine == "numpy":
+    if engine == "numpy" or (engine == "auto" and n_runs < AUTO_COMPILED_RUNS):
         return None
 
     reasons = []
@@ -746,6 +754,11 @@ def _run_compiled(kernel, loop, times, state0, values, reference, d, d_amplitude
             hint="a perturbation or gains that make a loop diverge can cause this; "
             "check params and gains",
         )
+    diverged = np.flatnonzero(status == DIVERGED)
+    if diverged.size:  # the kernel checked every state and output at the output times
+        run = int(diverged[0])
+        first_bad = int(np.searchsorted(times, stop[run], side="left"))
+        _diverged(run, times, max(first_bad - 1, 0), loop.states, states, limit, offset)
     outputs = {name: ys[:, j] for j, name in enumerate(loop.outputs)}
     return states, outputs, int(nfev.max(initial=0))
 
