@@ -1,159 +1,276 @@
-"""Benchmark: cost per run of six ways to simulate many perturbed heading loops.
+"""Benchmark: batch, Monte Carlo and single runs against the compiled limit (issue 16, goals 1, 2).
 
-(a) ``simulate(..., fused=False)`` (python-control ``input_output_response``) on the
-    interconnected ``closed_loop``, one run at a time, the plant's coefficients passed
-    as params;
-(f) ``simulate()`` with its default ``fused=True``: the same loop's fused right-hand
-    side, without the interconnection's per-call overhead, one run at a time;
-(b) a hand-written ``scipy.integrate.solve_ivp`` of the same ODE, one run at a time,
-    its right-hand side calling the same ``vehicles.dynamics`` and ``controllers.laws``
-    functions (array code, called on one run);
-(s) the same ``solve_ivp`` loop with a scalar right-hand side written out by hand
-    (plain floats: the fastest one-run-at-a-time baseline);
-(c) ``simulate_batch``: all N runs in one vectorised solve, its loop composed from the
-    plant's and controller's blocks (``compose``);
-(d) the engine before the block protocol: the same one solve, its right-hand side
-    hard-wired to the paper's plant and the SMC (kept here as the reference, so the
-    ratio c/d measured in one run says what the protocol costs).
+One run prints every figure beside its goal and the reference it is a ratio
+of, both measured in this run, so that the ratios hold on any machine:
 
-All use RK45 with rtol = 1e-7, atol = 1e-9 (per run for (c)), the paper's
-nominal case (SMC, psi(0) = 1 rad, 20 s, outputs every 0.05 s) and plants drawn
-uniformly in the +-20 % box. Accuracy is the max |psi - psi_ref| over runs and
-times, against simulate_batch with rtol = 1e-12, atol = 1e-14 (DOP853). (a) and
-(b) are timed on a subset of runs and scaled per run.
+Goal 1, a batch or Monte Carlo run within 1.5x of the compiled limit (N >= 10,000,
+one core):
 
-Run:  python benchmarks/bench_batch.py [--subset 20] [--sizes 1 100 1000] [--out FILE]
+- the compiled limit: the paper's SMC loop (plant eq. (18), the corrected SMC
+  law) written out by hand as a scalar right-hand side and output function on
+  floats, jitted with numba and run through the kernel's own integrator
+  (``kernel._integrator``): the ratio to it measures what the generic block
+  protocol and its tracing cost, not a different integrator;
+- ``simulate_batch(..., engine="compiled")`` end to end (argument handling,
+  outputs, divergence checks) and ``monte_carlo(N)`` (its metrics included;
+  serial in this process, which is what each worker of ``workers=k`` runs);
+- the numpy engine (``engine="numpy"``, on fewer runs, scaled per run): the
+  fallback's cost;
+- every block family of the package (paper SMC, ISMC, REMUS finned SMC behind
+  ``rudder_actuator()``, STA, PID, a user ``Block`` PD): the compiled kernel's
+  cost per run, its right-hand-side evaluations per run, and the cost per 1,000
+  of them beside the limit's;
+- the first ``compile_loop`` in a fresh cache directory, and the load from that
+  cache in a new process.
 
-With ``--out`` the same lines are also written to FILE; the docs include
-``docs/_static/bench_batch.txt``, written that way, instead of typing numbers.
+Goal 2, a single ``simulate`` within 2x of a hand-written scalar ``solve_ivp``:
+the paper SMC, the ISMC and the REMUS finned SMC, each against its own scalar
+right-hand side on floats.
+
+Agreement (the exit status is 1 if a check fails): the compiled and numpy
+engines to the solver's tolerance, the compiled kernel against one
+``solve_ivp(method='RK45')`` per run (the same number of right-hand-side
+evaluations, states to 1e-9) for every family, the limit against the traced
+loop (the same), the fused ``simulate`` against python-control's interconnect
+(1e-9), and the scalar baselines against ``simulate``.
+
+All use RK45 at the package's tolerance (rtol 1e-7, atol 1e-9), 20 s from
+psi(0) = 1 rad, outputs every 0.05 s, plants drawn uniformly in the +-20 % box.
+Times are CPU time (``time.process_time``), the minimum over repeats: this
+machine is shared, and CPU time depends less on its load than wall time. The
+process is pinned to one core (``sched_setaffinity``, where there is one) and
+BLAS to one thread.
+
+Run:  python benchmarks/bench_batch.py [--sizes 10000] [--subset 10] [--quick] [--out FILE]
+
+``--quick`` (for CI) runs the agreement checks on 20 runs of 5 s and prints no
+speed figures. With ``--out`` the same lines are also written to FILE; the docs
+include ``docs/_static/bench_batch.txt``, written that way.
 """
 
-import argparse
-import builtins
 import os
-import platform
-import time
 
-import control as ct
-import numpy as np
-import scipy
-from scipy.integrate import solve_ivp
+# One thread for BLAS and friends, set before numpy is imported.
+for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+              "NUMEXPR_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ[_name] = "1"
 
-from auv_control import (
+import argparse  # noqa: E402
+import builtins  # noqa: E402
+import platform  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import control as ct  # noqa: E402
+import numba  # noqa: E402
+import numpy as np  # noqa: E402
+import scipy  # noqa: E402
+from numba import njit  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
+
+import auv_control as ac  # noqa: E402
+from auv_control import (  # noqa: E402
+    Block,
+    RemusParameters,
     SteeringParameters,
+    batch_derivatives,
     closed_loop,
+    compile_loop,
+    monte_carlo,
     simulate,
     simulate_batch,
-    sliding_mode_law,
-    smc_controller,
-    steering_derivatives,
-    steering_plant,
 )
-from auv_control.studies.montecarlo import _sample_factors
-from auv_control.studies.worst_case import UNCERTAIN
+from auv_control.simulation import kernel as kernel_module  # noqa: E402
+from auv_control.simulation.batch import batch_loop  # noqa: E402
+from auv_control.studies.montecarlo import _sample_factors  # noqa: E402
+from auv_control.studies.worst_case import UNCERTAIN  # noqa: E402
 
+ROOT = Path(__file__).resolve().parent.parent
 MODEL = SteeringParameters.paper()
-GAINS = {"a1": 1.0, "beta": 20.0, "eps": 0.5}
-TIMES = np.linspace(0.0, 20.0, 401)
-X0 = [0.0, 0.0, 1.0]
-TOL = {"rtol": 1e-7, "atol": 1e-9}
+REMUS = RemusParameters.prestero()
+TOL = {"rtol": 1e-7, "atol": 1e-9}  # the package's (simulate's DEFAULT_SOLVER)
+GOAL_BATCH, GOAL_SINGLE = 1.5, 2.0  # issue 16, goals 1 and 2
+#: Identical steps (equal RHS evaluations), the same equations in another order of
+#: operations: rounding, which moves a step size by ~1e-9 of itself; a different step
+#: sequence would differ by about the tolerance, so the bound is rtol.
+STEP_BOUND = TOL["rtol"]
+#: The scalar baselines: the same RK45 on the same equations, written anew; a
+#: rounding difference may move one step's acceptance, which moves a result by up
+#: to the tolerance (rtol of the 1 rad scale).
+BASELINE_BOUND = 10 * TOL["rtol"]
+#: The STA's horizon [s]: its reaching phase (see the note printed under its row).
+STA_SPAN = 2.0
+PD = Block("pd", inputs=["psi_d", "r", "psi"], outputs=["tau"],
+           output=lambda t, x, u, p: [-p["kp"] * (u[2] - u[0]) - p["kd"] * u[1]],
+           params={"kp": 60.0, "kd": 30.0})
 
 
+def families():
+    """Every block family of the package, as (plant, controller, actuator) systems."""
+    plant = ac.steering_plant(MODEL)
+    return {
+        "paper SMC": (plant, ac.smc_controller(MODEL), None),
+        "ISMC": (plant, ac.ismc_controller(MODEL), None),
+        "REMUS finned SMC + rudder": (ac.remus_steering_plant(REMUS), ac.smc_controller(REMUS),
+                                      ac.rudder_actuator()),
+        "STA": (plant, ac.sta_controller(MODEL), None),
+        "PID": (plant, ac.pid_controller(60.0, 5.0, 30.0), None),
+        "user Block PD": (plant, PD.nlsys(), None),
+    }
+
+
+# -- the compiled limit: the paper's SMC loop by hand, on floats -------------------------
+_N = MODEL.as_dict()
+#: The traced loop's parameter order, which the hand-written functions read by position.
+LIMIT_PARAMS = ("m", "I_z", "X_udot", "Y_vdot", "Y_rdot", "N_rdot", "Y_v", "Y_r", "N_v", "N_r",
+                "u0", "a1", "beta", "eps")
+_HAT_M = _N["I_z"] - _N["N_rdot"]  # the controller's nominal yaw inertia and yaw moment
+_HAT_VR, _HAT_R = _N["Y_vdot"] - _N["X_udot"], _N["Y_rdot"] * _N["u0"]
+_HAT_V, _HAT_RR = _N["N_v"], _N["N_r"]
+
+
+@njit(error_model="numpy")
+def _hand_law(v, r, e1, a1, beta, eps):
+    s = a1 * e1 + r
+    sat = min(max(s / eps, -1.0), 1.0)
+    f_hat = _HAT_VR * v * r + _HAT_R * r + _HAT_V * v + _HAT_RR * r
+    return _HAT_M * (-a1 * r - beta * sat) - f_hat, s
+
+
+@njit(error_model="numpy")
+def hand_update(t, x, u, p, out):
+    v, r, psi = x[0], x[1], x[2]
+    tau, _ = _hand_law(v, r, psi - u[0], p[11], p[12], p[13])
+    m, i_z, x_udot, y_vdot, u0 = p[0], p[1], p[2], p[3], p[10]
+    out[0] = ((x_udot - m) * u0 * r + p[6] * v + p[7] * r) / (m - y_vdot)
+    out[1] = ((y_vdot - x_udot) * v * r + p[4] * u0 * r + p[8] * v + p[9] * r + tau
+              + u[1]) / (i_z - p[5])
+    out[2] = r
+
+
+@njit(error_model="numpy")
+def hand_output(t, x, u, p, out):
+    e1 = x[2] - u[0]
+    tau, s = _hand_law(x[0], x[1], e1, p[11], p[12], p[13])
+    out[0], out[1], out[2], out[3], out[4], out[5] = x[2], x[1], x[0], tau, s, e1
+
+
+def limit_kernel(traced):
+    """The hand-written loop through the kernel's integrator, called as a CompiledLoop."""
+    if traced.params != LIMIT_PARAMS:
+        raise RuntimeError(f"the traced loop's parameters changed: {traced.params}")
+    run = kernel_module._integrator(hand_update, hand_output, njit, "bench_limit")
+    return kernel_module.CompiledLoop(traced, run, None)
+
+
+# -- the runs ------------------------------------------------------------------------------
 def draw(n, seed=2026):
     factors = _sample_factors(n, len(UNCERTAIN), 0.2, "uniform", seed)
-    plants = [MODEL.perturbed(**dict(zip(UNCERTAIN, row, strict=True))) for row in factors]
-    return plants
+    return {name: MODEL.as_dict()[name] * factors[:, j] for j, name in enumerate(UNCERTAIN)}
 
 
-def run_a(plants, fused=False):
-    loop = closed_loop(steering_plant(MODEL), smc_controller(MODEL, **GAINS))
-    return np.array([
-        simulate(loop, TIMES, x0=X0, params=p.as_dict(), fused=fused, **TOL).outputs["psi"]
-        for p in plants
-    ])
+def kernel_inputs(loop, plants, n, psi0=1.0):
+    """(x0, params, inputs) of `n` runs of `loop` for CompiledLoop.run, and params by name."""
+    names = compile_loop(loop).traced.params
+    values = {k: np.full(n, float(loop.params[k])) for k in names}
+    values |= {k: v[:n] for k, v in plants.items() if k in values}
+    x0 = np.zeros((n, len(loop.states)))
+    x0[:, 2] = psi0[:n] if np.ndim(psi0) else psi0  # (v, r, psi, ...) for every loop here
+    c = np.zeros((n, len(loop.inputs)))
+    return x0, np.stack([values[k] for k in names], axis=1), (c, c * 0, c * 0), values
 
 
-def run_b(plants):
-    nominal = MODEL.as_dict()
-    out = []
-    for p in plants:
-        plant = p.as_dict()
-
-        def rhs(t, x, plant=plant):
-            tau, _, _ = sliding_mode_law(0.0, 0.0, 0.0, x[0], x[1], x[2], 0.0, nominal,
-                                         GAINS["a1"], 0.0, GAINS["beta"], GAINS["eps"])
-            return steering_derivatives(x, tau, 0.0, plant)
-
-        sol = solve_ivp(rhs, (TIMES[0], TIMES[-1]), X0, t_eval=TIMES, method="RK45", **TOL)
-        out.append(sol.y[2])
-    return np.array(out)
-
-
-def run_s(plants):
-    """(s): eq. (5) and the corrected SMC law (14') as scalar arithmetic."""
-    n = MODEL.as_dict()
-    a1, beta, eps = GAINS["a1"], GAINS["beta"], GAINS["eps"]
-    m_model = n["I_z"] - n["N_rdot"]
-    out = []
-    for p in plants:
-        q = p.as_dict()
-        m_v, m_r = q["m"] - q["Y_vdot"], q["I_z"] - q["N_rdot"]
-
-        def rhs(t, x, q=q, m_v=m_v, m_r=m_r):
-            v, r, psi = x
-            f_model = ((n["Y_vdot"] - n["X_udot"]) * v * r + n["Y_rdot"] * n["u0"] * r
-                       + n["N_v"] * v + n["N_r"] * r)
-            s = a1 * psi + r
-            sat = s / eps if abs(s) <= eps else (1.0 if s > 0 else -1.0)
-            tau = -f_model + m_model * (-a1 * r - beta * sat)
-            f = ((q["Y_vdot"] - q["X_udot"]) * v * r + q["Y_rdot"] * q["u0"] * r
-                 + q["N_v"] * v + q["N_r"] * r)
-            v_dot = ((q["X_udot"] - q["m"]) * q["u0"] * r + q["Y_v"] * v + q["Y_r"] * r) / m_v
-            return [v_dot, (f + tau) / m_r, r]
-
-        sol = solve_ivp(rhs, (TIMES[0], TIMES[-1]), X0, t_eval=TIMES, method="RK45", **TOL)
-        out.append(sol.y[2])
-    return np.array(out)
-
-
-def run_c(plants, **options):
-    return simulate_batch(TIMES, plants, x0=X0, **GAINS, **(TOL | options)).psi
-
-
-def run_d(plants, tolerance="per-run"):
-    nominal, n = MODEL.as_dict(), len(plants)
-    fields = SteeringParameters.fields()
-    plant = {f: np.array([getattr(p, f) for p in plants]) for f in fields}
-
-    def rhs(t, y):
-        x = y.reshape(3, n)
-        tau, _, _ = sliding_mode_law(0.0, 0.0, 0.0, x[0], x[1], x[2], 0.0, nominal,
-                                     GAINS["a1"], 0.0, GAINS["beta"], GAINS["eps"])
-        return steering_derivatives(x, tau, 0.0, plant).ravel()
-
-    scale = np.sqrt(n) if tolerance == "per-run" else 1.0
-    y0 = np.repeat(np.asarray(X0, dtype=float), n)
-    sol = solve_ivp(rhs, (TIMES[0], TIMES[-1]), y0, t_eval=TIMES, method="RK45",
-                    rtol=TOL["rtol"] / scale, atol=TOL["atol"] / scale)
-    psi = sol.y.reshape(3, n, -1)[2]
-    x = sol.y.reshape(3, n, -1)
-    sliding_mode_law(0.0, 0.0, 0.0, x[0], x[1], x[2], 0.0, nominal,  # outputs, as (c)
-                     GAINS["a1"], 0.0, GAINS["beta"], GAINS["eps"])
-    return psi
-
-
-def reference(plants):
-    return simulate_batch(TIMES, plants, x0=X0, **GAINS, method="DOP853",
-                          rtol=1e-12, atol=1e-14).psi
-
-
-def timed(function, *args, repeat=1, **kwargs):
+def cpu(function, *args, repeat=3, **kwargs):
+    """Minimum CPU time [s] over `repeat` calls, and the last value."""
     best, value = np.inf, None
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = time.process_time()
         value = function(*args, **kwargs)
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     return best, value
+
+
+def scipy_runs(loop, times, x0, params, names, runs):
+    """States and nfev of one solve_ivp(RK45) per run, through the loop's numpy equations."""
+    out = []
+    for i in runs:
+        rhs = batch_derivatives(loop, 1, lambda t: [0.0] * len(loop.inputs),
+                                {k: params[i, j] for j, k in enumerate(names)})
+        sol = solve_ivp(rhs, (times[0], times[-1]), x0[i], t_eval=times, **TOL)
+        out.append((sol.y, sol.nfev))
+    return out
+
+
+# -- goal 2: scalar baselines, one solve_ivp per run on floats ---------------------------
+def scalar_smc(q, times, integral=False):
+    """The paper's plant (18) under the corrected SMC, or the ISMC (z' = e1, a2 = 0.25)."""
+    a1, a2, beta, eps = 1.0, 0.25 if integral else 0.0, 20.0, 0.5
+    m_v, m_r = q["m"] - q["Y_vdot"], q["I_z"] - q["N_rdot"]
+    vr, ru0 = q["Y_vdot"] - q["X_udot"], q["Y_rdot"] * q["u0"]
+    xm = (q["X_udot"] - q["m"]) * q["u0"]
+    y_v, y_r, n_v, n_r = q["Y_v"], q["Y_r"], q["N_v"], q["N_r"]
+
+    def rhs(t, x):
+        v, r, psi = x[0], x[1], x[2]
+        z = x[3] if integral else 0.0
+        s = a1 * psi + r + a2 * z
+        sat = s / eps if abs(s) <= eps else (1.0 if s > 0 else -1.0)
+        tau = (_HAT_M * (-a1 * r - beta * sat - a2 * psi)
+               - (_HAT_VR * v * r + _HAT_R * r + _HAT_V * v + _HAT_RR * r))
+        dx = [(xm * r + y_v * v + y_r * r) / m_v,
+              (vr * v * r + ru0 * r + n_v * v + n_r * r + tau) / m_r, r]
+        return dx + [psi] if integral else dx
+
+    x0 = [0.0, 0.0, 1.0, 0.0] if integral else [0.0, 0.0, 1.0]
+    return solve_ivp(rhs, (times[0], times[-1]), x0, t_eval=times, **TOL).y[2]
+
+
+def scalar_remus(times, u0=1.5, time_constant=0.1):
+    """REMUS steering plane (Prestero) under the finned SMC, behind the rudder lag."""
+    q, max_angle = REMUS.as_dict(), np.radians(15.0)
+    a1, beta, eps = 1.0, 20.0, 0.5
+    mx = q["m"] * q["x_g"]
+    m11, m12, m21, m22 = q["m"] - q["Y_vdot"], mx - q["Y_rdot"], mx - q["N_vdot"], \
+        q["I_z"] - q["N_rdot"]
+    det = m11 * m22 - m12 * m21
+    yuv, yur, yvv, yrr = q["Y_uv"] * u0, (q["Y_ur"] - q["m"]) * u0, q["Y_vv"], q["Y_rr"]
+    nuv, nur, nvv, nrr = q["N_uv"] * u0, (q["N_ur"] - mx) * u0, q["N_vv"], q["N_rr"]
+    yd, nd = q["Y_uudr"] * u0 * u0, q["N_uudr"] * u0 * u0
+    b = (m11 * nd - m21 * yd) / det  # r' per rad of rudder (the controller's model is REMUS)
+
+    def rhs(t, x):
+        v, r, psi, delta = x
+        Y0 = yvv * v * abs(v) + yrr * r * abs(r) + yuv * v + yur * r
+        N0 = nvv * v * abs(v) + nrr * r * abs(r) + nuv * v + nur * r
+        s = a1 * psi + r
+        sat = s / eps if abs(s) <= eps else (1.0 if s > 0 else -1.0)
+        delta_c = (-a1 * r - beta * sat - (m11 * N0 - m21 * Y0) / det) / b
+        delta_c = min(max(delta_c, -max_angle), max_angle)
+        Y, N = Y0 + yd * delta, N0 + nd * delta
+        return [(m22 * Y - m12 * N) / det, (m11 * N - m21 * Y) / det, r,
+                (delta_c - delta) / time_constant]
+
+    return solve_ivp(rhs, (times[0], times[-1]), [0.0, 0.0, 1.0, 0.0], t_eval=times,
+                     **TOL).y[2]
+
+
+def compile_times():
+    """Seconds of the first compile_loop in a fresh cache dir, and of the load from it."""
+    code = ("import time\nfrom auv_control import compile_loop\n"
+            "from auv_control.simulation.batch import batch_loop\n"
+            "loop = batch_loop()[0]\nw, c = time.perf_counter(), time.process_time()\n"
+            "compile_loop(loop)\n"
+            "print(time.perf_counter() - w, time.process_time() - c)")
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
+    with tempfile.TemporaryDirectory() as cache:
+        env["AUV_CONTROL_CACHE"] = cache
+        return [tuple(map(float, subprocess.run(
+            [sys.executable, "-c", code], env=env, check=True, capture_output=True,
+            text=True).stdout.split())) for _ in range(2)]
 
 
 def cpu_model():
@@ -169,60 +286,224 @@ def cpu_model():
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--subset", type=int, default=20, help="runs timed for (a) and (b)")
-    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 100, 1000])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[10_000],
+                        help="batch sizes N for goal 1 (default 10000)")
+    parser.add_argument("--subset", type=int, default=10,
+                        help="runs timed one at a time for goal 2 (default 10)")
+    parser.add_argument("--quick", action="store_true",
+                        help="agreement checks only, 20 runs of 5 s, no speed figures (CI)")
     parser.add_argument("--out", default=None, help="also write the output to this file")
     args = parser.parse_args()
-    lines = []
+    quick = args.quick
+    sizes = [20] if quick else args.sizes
+    times = np.linspace(0.0, 5.0 if quick else 20.0, 101 if quick else 401)
+    subset = 2 if quick else args.subset
+    lines, failures = [], []
 
     def print(text=""):  # noqa: A001 - every line to stdout and to --out
         lines.append(text)
         builtins.print(text, flush=True)
 
-    print(f"machine: {cpu_model()}, {os.cpu_count()} CPUs (nproc), "
-          f"load average {os.getloadavg()[0]:.1f}, Python {platform.python_version()}, "
-          f"python-control {ct.__version__}, NumPy {np.__version__}, "
-          f"SciPy {scipy.__version__}")
-    plants = draw(max(args.sizes))
-    subset = plants[: args.subset]
-    ref_subset = reference(subset)
-    t_a, psi_a = timed(run_a, subset)
-    t_b, psi_b = timed(run_b, subset)
-    t_s, psi_s = timed(run_s, subset)
-    t_f, psi_f = timed(run_a, subset, fused=True)
-    err_f = np.abs(psi_f - ref_subset).max()
-    a, b, scalar = (t / len(subset) for t in (t_a, t_b, t_s))
-    err_a = np.abs(psi_a - ref_subset).max()
-    err_b = np.abs(psi_b - ref_subset).max()
-    err_s = np.abs(psi_s - ref_subset).max()
-    print(f"(a) simulate() loop : {1e3 * a:9.3f} ms/run, max error {err_a:.1e} rad "
-          f"({len(subset)} runs)")
-    print(f"(b) solve_ivp loop  : {1e3 * b:9.3f} ms/run, max error {err_b:.1e} rad "
-          f"({len(subset)} runs)")
-    print(f"(s) scalar RHS loop : {1e3 * scalar:9.3f} ms/run, max error {err_s:.1e} rad "
-          f"({len(subset)} runs)")
-    print(f"(f) simulate() fused: {1e3 * t_f / len(subset):9.3f} ms/run, max error "
-          f"{err_f:.1e} rad ({len(subset)} runs)")
+    def check(label, value, bound, extra=""):
+        ok = value <= bound
+        if not ok:
+            failures.append(label)
+        print(f"  {label:<60} {value:8.1e} <= {bound:.0e} {'ok' if ok else 'FAILED'}"
+              f"{extra}")
+
+    pinned = hasattr(os, "sched_setaffinity")
+    if pinned:
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    print(f"machine: {cpu_model()}, {os.cpu_count()} CPUs, load average "
+          f"{os.getloadavg()[0]:.1f} (other work shares it: times are CPU times, min over "
+          "repeats)")
+    print(f"Python {platform.python_version()}, python-control {ct.__version__}, NumPy "
+          f"{np.__version__}, SciPy {scipy.__version__}, numba {numba.__version__}; "
+          f"{'pinned to one core' if pinned else 'not pinned (no sched_setaffinity)'}, "
+          "BLAS threads 1")
+    print(f"RK45, rtol {TOL['rtol']:g}, atol {TOL['atol']:g}; {times[-1]:g} s from psi(0) = "
+          f"1 rad, {times.size} output times; plants uniform in the +-20 % box"
+          + ("; --quick: agreement only, no speed figures" if quick else ""))
+    n_max = max(sizes)
+    plants = draw(n_max)
+    x0 = [0.0, 0.0, 1.0]
+    loops = {name: batch_loop(*parts[:2], parts[2], model=MODEL)[0]
+             for name, parts in families().items()}
+    smc = loops["paper SMC"]
+    kernel = compile_loop(smc)
+    limit = limit_kernel(kernel.traced)
+
+    def batch(n, engine):
+        return simulate_batch(times, {k: v[:n] for k, v in plants.items()}, x0=x0,
+                              engine=engine, **TOL)
+
+    # -- goal 1 ---------------------------------------------------------------------------
+    rows = {}
+    for n in sizes:
+        kx0, kp, kin, _ = kernel_inputs(smc, plants, n)
+        t_limit, (s_lim, y_lim, nfev_lim, *_) = cpu(limit.run, times, kx0, kp, kin, **TOL)
+        t_kern, (s_k, y_k, nfev_k, *_) = cpu(kernel.run, times, kx0, kp, kin, **TOL)
+        t_batch, res = cpu(batch, n, "compiled")
+        rows[n] = (t_limit / n, t_kern / n, t_batch / n, nfev_lim.mean(), res)
+        if n == n_max:
+            limit_state = (s_lim, y_lim, nfev_lim, s_k, y_k, nfev_k)
+    n_numpy = min(n_max, 20 if quick else 1000)
+    t_numpy, res_numpy = cpu(batch, n_numpy, "numpy", repeat=1)
+    if not quick:
+        limit_run = rows[n_max][0]
+        n_mc = n_max
+        t_mc, _ = cpu(monte_carlo, n_mc, seed=1, repeat=1)
+        print()
+        print(f"Goal 1: a batch / Monte Carlo run <= {GOAL_BATCH:g}x the compiled limit "
+              "(N >= 10,000, one core)")
+        head = f"  {'':<44} {'N':>7} {'ms/run':>8} {'/ limit':>8}  goal"
+        print(head)
+        print("  " + "-" * (len(head) - 2))
+        for n, (t_lim, t_k, t_b, nfev, _) in rows.items():
+            print(f"  {'compiled limit (hand-written loop, same RK45)':<44} {n:7d} "
+                  f"{1e3 * t_lim:8.4f} {1.0:8.2f}  (reference; {nfev:.0f} RHS/run)")
+            print(f"  {'compiled kernel (traced loop), .run':<44} {n:7d} {1e3 * t_k:8.4f} "
+                  f"{t_k / t_lim:8.2f}")
+            verdict = "met" if t_b / t_lim <= GOAL_BATCH else "NOT met"
+            print(f"  {'simulate_batch(engine=compiled), end to end':<44} {n:7d} "
+                  f"{1e3 * t_b:8.4f} {t_b / t_lim:8.2f}  <= {GOAL_BATCH:g}: {verdict}")
+        verdict = "met" if t_mc / n_mc / limit_run <= GOAL_BATCH else "NOT met"
+        print(f"  {'monte_carlo(N), metrics included, serial':<44} {n_mc:7d} "
+              f"{1e3 * t_mc / n_mc:8.4f} {t_mc / n_mc / limit_run:8.2f}  <= {GOAL_BATCH:g}: "
+              f"{verdict}")
+        print(f"  {'simulate_batch(engine=numpy), the fallback':<44} {n_numpy:7d} "
+              f"{1e3 * t_numpy / n_numpy:8.4f} {t_numpy / n_numpy / limit_run:8.2f}  "
+              "(one solve for all runs)")
+
+    # -- every block family ---------------------------------------------------------------
+    n_fam = min(n_max, 20 if quick else 2000)
+    # The nominal plants, from headings spread over [0.5, 1.5] rad: some families' default
+    # gains do not hold every plant of the box (the STA diverges on some of them).
+    headings = np.linspace(0.5, 1.5, n_fam)
+    if not quick:
+        print()
+        print(f"Every block family, compiled, N = {n_fam} (nominal plant, psi(0) from 0.5 to "
+              "1.5 rad)")
+        head = (f"  {'':<28} {'kernel ms/run':>13} {'end to end':>10} {'RHS/run':>8} "
+                f"{'us/1000 RHS':>11} {'/ limit':>8}")
+        print(head)
+        print("  " + "-" * (len(head) - 2))
+        lim_per_rhs = rows[n_max][0] / rows[n_max][3]
+    agreement = []
+    for name, loop in loops.items():
+        compiled = compile_loop(loop)
+        span = times[times <= STA_SPAN] if name == "STA" else times
+        kx0, kp, kin, _ = kernel_inputs(loop, {}, n_fam, headings)
+        t_k, (states, _, nfev, status, _) = cpu(compiled.run, span, kx0, kp, kin,
+                                                repeat=1 if quick else 3, **TOL)
+        assert np.all(status == 0), name
+        reference = scipy_runs(loop, span, kx0, kp, compiled.traced.params, range(3))
+        worst = max(float(np.abs(states[i] - y).max()) for i, (y, _) in enumerate(reference))
+        same_nfev = all(nfev[i] == f for i, (_, f) in enumerate(reference))
+        agreement.append((name, worst, same_nfev))
+        if not quick:
+            plant, controller, actuator = families()[name]
+            t_b, _ = cpu(simulate_batch, span, plant=plant, controller=controller,
+                         actuator=actuator, x0=kx0[:, :3], engine="compiled", **TOL)
+            per_rhs = t_k / n_fam / nfev.mean()
+            label = name + ("*" if name == "STA" else "")
+            print(f"  {label:<28} {1e3 * t_k / n_fam:13.4f} {1e3 * t_b / n_fam:10.4f} "
+                  f"{nfev.mean():8.0f} {1e6 * 1e3 * per_rhs:11.2f} "
+                  f"{per_rhs / lim_per_rhs:8.2f}")
+    if not quick:
+        print(f"  {'compiled limit (paper SMC)':<28} {1e3 * rows[n_max][0]:13.4f} "
+              f"{'':>10} {rows[n_max][3]:8.0f} {1e6 * 1e3 * lim_per_rhs:11.2f} {1.0:8.2f}")
+        print(f"  * the first {STA_SPAN:g} s only: once it slides, RK45 grinds at the STA's "
+              "discontinuous z' = -k2 sign(s) (~1e8 RHS evaluations in 3 s, either engine)")
+        (first_wall, first_cpu), (load_wall, load_cpu) = compile_times()
+        print()
+        print("Compile time of the paper SMC loop (a new process each, imports excluded): "
+              f"first compile_loop in a fresh cache {first_wall:.2f} s wall ({first_cpu:.2f} s "
+              f"CPU); loaded from that cache {load_wall:.2f} s wall ({load_cpu:.2f} s CPU)")
+
+    # -- goal 2 ---------------------------------------------------------------------------
+    singles = {
+        "paper SMC": (closed_loop(ac.steering_plant(MODEL), ac.smc_controller(MODEL)),
+                      [0.0, 0.0, 1.0], lambda q: scalar_smc(q, times)),
+        "ISMC": (closed_loop(ac.steering_plant(MODEL), ac.ismc_controller(MODEL)),
+                 [0.0, 0.0, 1.0, 0.0], lambda q: scalar_smc(q, times, integral=True)),
+        "REMUS finned SMC + rudder": (
+            closed_loop(ac.remus_steering_plant(REMUS), ac.smc_controller(REMUS),
+                        actuator=ac.rudder_actuator()),
+            [0.0, 0.0, 1.0, 0.0], lambda q: scalar_remus(times)),
+    }
+    run_params = [{k: float(v[i]) for k, v in plants.items()} for i in range(subset)]
+    fused_checks, baseline_checks = [], []
+    if not quick:
+        print()
+        print(f"Goal 2: one simulate() <= {GOAL_SINGLE:g}x a hand-written scalar solve_ivp "
+              f"(CPU time per run, min of 3, {subset} runs)")
+        head = f"  {'':<28} {'scalar ms/run':>13} {'simulate ms/run':>15} {'ratio':>6}  goal"
+        print(head)
+        print("  " + "-" * (len(head) - 2))
+    for name, (loop, start, scalar) in singles.items():
+        # The REMUS runs: its nominal vehicle, `subset` times (no box drawn for it).
+        remus = name.startswith("REMUS")
+        cases = [{}] * subset if remus else [MODEL.as_dict() | q for q in run_params]
+
+        def fused_runs(fused, loop=loop, start=start, cases=cases):
+            return [simulate(loop, times, x0=start, params=p or None, fused=fused,
+                             **TOL).outputs["psi"] for p in cases]
+
+        def scalar_runs(scalar=scalar, cases=cases):
+            return [scalar(q) for q in cases]
+
+        t_s, psi_s = cpu(scalar_runs, repeat=1 if quick else 3)
+        t_f, psi_f = cpu(fused_runs, True, repeat=1 if quick else 3)
+        psi_i = fused_runs(False)
+        fused_checks.append((name, max(float(np.abs(a - b).max())
+                                       for a, b in zip(psi_f, psi_i, strict=True))))
+        baseline_checks.append((name, max(float(np.abs(a - b).max())
+                                          for a, b in zip(psi_f, psi_s, strict=True))))
+        if not quick:
+            ratio = t_f / t_s
+            verdict = "met" if ratio <= GOAL_SINGLE else "NOT met"
+            print(f"  {name:<28} {1e3 * t_s / len(cases):13.3f} {1e3 * t_f / len(cases):15.3f} "
+                  f"{ratio:6.2f}  <= {GOAL_SINGLE:g}: {verdict}")
+
+    # -- agreement ------------------------------------------------------------------------
     print()
-    header = (f"{'N':>6} {'tolerance':>9} {'(c) ms/run':>11} {'a/c':>8} {'b/c':>7} "
-              f"{'s/c':>7} {'c/d':>6} {'err c [rad]':>12} {'|c - d| [rad]':>14}")
-    print(header)
-    print("-" * len(header))
-    for n in args.sizes:
-        runs = plants[:n]
-        ref = reference(runs)
-        for tolerance in ("per-run", "pooled"):
-            t_c, psi_c = timed(run_c, runs, tolerance=tolerance, repeat=3)
-            t_d, psi_d = timed(run_d, runs, tolerance=tolerance, repeat=3)
-            c = t_c / n
-            err_c = np.abs(psi_c - ref).max()
-            print(f"{n:>6} {tolerance:>9} {1e3 * c:11.3f} {a / c:8.0f} {b / c:7.1f} "
-                  f"{scalar / c:7.1f} {t_c / t_d:6.2f} {err_c:12.1e} "
-                  f"{np.abs(psi_c - psi_d).max():14.1e}")
+    print("Agreement (max |difference| over runs and times)")
+    s_lim, y_lim, nfev_lim, s_k, y_k, nfev_k = limit_state
+    same = "equal" if np.array_equal(nfev_lim, nfev_k) else "DIFFER"
+    check("limit vs traced kernel, paper SMC: states", float(np.abs(s_lim - s_k).max()),
+          STEP_BOUND, f"  (RHS evaluations {same})")
+    if not np.array_equal(nfev_lim, nfev_k):
+        failures.append("limit nfev")
+    tau_scale = float(np.abs(y_k[:, 3]).max())
+    check("limit vs traced kernel, paper SMC: outputs", float(np.abs(y_lim - y_k).max()),
+          STEP_BOUND * tau_scale, f"  (rtol x max |tau| = {tau_scale:.0f} N m)")
+    # The engines take different steps (each run its own; one common step at the
+    # tolerance / sqrt(N)), so they agree to the sum of their global errors. In this
+    # contracting loop a global error is at most the sum of the local errors, each at
+    # most rtol |x| + atol per accepted step (about nfev / 6 steps): that sum is the bound.
+    res = rows[n_max][4]
+    local = TOL["rtol"] * float(np.abs(res_numpy.states).max()) + TOL["atol"]
+    bound = local * (res.nfev + res_numpy.nfev / np.sqrt(n_numpy)) / 6
+    diff = float(np.abs(res.states[:n_numpy] - res_numpy.states).max())
+    check(f"compiled vs numpy engine, paper SMC, {n_numpy} runs: states", diff, bound,
+          "  (the local error bound summed over both engines' steps)")
+    for name, worst, same in agreement:
+        if not same:
+            failures.append(f"{name} nfev")
+        check(f"compiled vs solve_ivp(RK45) per run: {name}", worst, STEP_BOUND,
+              f"  (RHS evaluations {'equal' if same else 'DIFFER'}; 3 runs)")
+    for name, worst in fused_checks:
+        check(f"fused simulate vs interconnect: {name}", worst, 1e-9)
+    for name, worst in baseline_checks:
+        check(f"simulate vs its scalar baseline: {name}", worst, BASELINE_BOUND)
+    print()
+    print("all checks passed" if not failures else f"FAILED: {', '.join(failures)}")
     if args.out:
         with open(args.out, "w", encoding="utf-8") as stream:
             stream.write("\n".join(lines) + "\n")
+    return 1 if failures else 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
