@@ -80,12 +80,20 @@ def test_traced_code_is_the_numpy_equations_to_the_bit(name):
         (lambda t, x, u, p: [float(u[0])], "converted to a Python number"),
         (lambda t, x, u, p: [np.interp(u[0], [0, 1], [0, 1])], "np.interp is not among"),
         (lambda t, x, u, p: [u[0], u[0]], "returned 2 entries for 1"),
+        (lambda t, x, u, p: [u[0].conjugate()], "AttributeError on a traced value"),
     ],
 )
 def test_untraceable_equations_are_refused_with_the_reason(output, match):
     block = Block("odd", ["e"], ["u"], output=output)
     with pytest.raises(TraceError, match=f"block 'odd' cannot be compiled: .*{match}"):
         trace_block(block)
+
+
+def test_the_6dof_plant_is_refused_with_its_reason():
+    # Its range checks test the state's values (np.all(np.isfinite(...))): not traceable,
+    # so the batch engines would integrate it with numpy.
+    with pytest.raises(TraceError, match="block 'remus6dof' cannot be compiled"):
+        trace_block(block_of(ac.remus6dof_plant()))
 
 
 def _run_params(loop, n_runs, seed):
@@ -150,14 +158,17 @@ def test_compiled_engine_is_accurate_to_its_tolerance(controller):
 
 
 def test_auto_uses_the_compiled_engine_when_it_can_and_says_so():
-    assert simulate_batch(1.0).engine == "compiled"
-    assert simulate_batch(1.0, method="DOP853").engine == "numpy"
-    assert simulate_batch(1.0, tolerance="pooled").engine == "numpy"
-    assert simulate_batch(1.0, d=lambda t: 0.0).engine == "numpy"
+    many = {"psi_d": np.zeros(batch_module.AUTO_COMPILED_RUNS)}
+    assert simulate_batch([0.0, 0.5], **many).engine == "compiled"
+    assert simulate_batch([0.0, 0.5], psi_d=np.zeros(999)).engine == "numpy"  # not worth it
+    assert simulate_batch(1.0, engine="compiled").engine == "compiled"
+    assert simulate_batch(0.5, method="DOP853", **many).engine == "numpy"
+    assert simulate_batch(0.5, tolerance="pooled", **many).engine == "numpy"
+    assert simulate_batch(0.5, d=lambda t: 0.0, **many).engine == "numpy"
     # A table look-up: valid numpy equations, but np.interp is not traced.
     table = Block("table", ["psi_d", "r", "psi"], ["tau"],
                   output=lambda t, x, u, p: [np.interp(u[2] - u[0], [-1, 1], [20, -20])])
-    res = simulate_batch(1.0, controller=table, x0=[0, 0, 0.1])
+    res = simulate_batch([0.0, 0.5], controller=table, x0=[0, 0, 0.1], **many)
     assert res.engine == "numpy"
     with pytest.raises(ValueError, match="engine='compiled' cannot run this batch: block "
                        "'batch' cannot be compiled: np.interp is not among"):
@@ -171,7 +182,7 @@ def test_auto_uses_the_compiled_engine_when_it_can_and_says_so():
 
 def test_without_numba_the_numpy_engine_runs(monkeypatch):
     monkeypatch.setattr(batch_module, "compiled_available", lambda: False)
-    assert simulate_batch(1.0).engine == "numpy"
+    assert simulate_batch([0.0, 0.5], psi_d=np.zeros(1000)).engine == "numpy"
     with pytest.raises(ValueError, match=r"numba, which is not installed \(pip install "
                        r"'auv_control\[fast\]'\)"):
         simulate_batch(1.0, engine="compiled")

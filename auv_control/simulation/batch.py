@@ -36,13 +36,16 @@ from .batch_inputs import (
     per_run,
     steering_coefficients,
 )
-from .kernel import TOO_SMALL_STEP, compile_loop, compiled_available
+from .kernel import DIVERGED, TOO_SMALL_STEP, compile_loop, compiled_available
 from .response import DEFAULT_SOLVER, DIVERGENCE_LIMIT, SimulationError, _time_vector, beyond_limit
 
 __all__ = ["simulate_batch", "BatchResult"]
 
 TOLERANCES = ("per-run", "pooled")
 ENGINES = ("auto", "compiled", "numpy")
+#: The smallest batch that ``engine='auto'`` compiles: below it the numpy engine
+#: costs less than a loop's first compilation (seconds; cached afterwards).
+AUTO_COMPILED_RUNS = 1000
 METHODS = ("RK45", "DOP853", "RK23")
 
 #: The loop inputs the batch engine drives, and their values when not given.
@@ -330,8 +333,10 @@ def simulate_batch(
         'auv_control[fast]'``), ``method='RK45'``, ``tolerance='per-run'``,
         a `d` that is not a callable and no `period`. ``'numpy'``: one
         vectorised ``solve_ivp`` of all runs, for every loop and option.
-        ``'auto'`` (default): compiled when all of that holds and the loop
-        traces, else numpy. The result's ``engine`` says which ran.
+        ``'auto'`` (default): compiled for 1,000 runs or more when all of
+        that holds and the loop traces, else numpy (a smaller batch costs
+        less with numpy than a loop's first compilation). The result's
+        ``engine`` says which ran.
 
     Returns
     -------
@@ -521,7 +526,7 @@ def simulate_batch(
         return sampled_batch(*parts, loop, name, times, period, delay, inputs, values, state0,
                              {"method": method, "rtol": rtol, "atol": atol,
                               "max_step": max_step}, tolerance == "per-run", limit)
-    kernel = _kernel(engine, loop, method, tolerance, callable(d))
+    kernel = _kernel(engine, loop, method, tolerance, callable(d), n_runs)
     if kernel is not None:
         states, outputs, nfev = _run_compiled(
             kernel, loop, times, state0, values, reference, d, d_amplitude, d_frequency,
@@ -532,25 +537,28 @@ def simulate_batch(
             loop, times, state0, values, reference, disturbance, steady, inputs, n_runs,
             method, rtol, atol, max_step, tolerance)
         used = "numpy"
-    bad = beyond_limit(states, limit).any(axis=1)
-    for value in outputs.values():
-        bad |= beyond_limit(value, limit)
-    if np.any(bad):
-        run, k = np.unravel_index(int(np.argmax(bad.ravel())), bad.shape)
-        good = max(k - 1, 0)
-        raise SimulationError(
-            f"batched simulation: run {run} diverged (a state or output is non-finite or "
-            f"beyond {limit:g})",
-            times[good], dict(zip(labels, states[run, :, good].tolist(), strict=True)),
-            hint="the loop diverged; check params and gains",
-        )
+        bad = beyond_limit(states, limit).any(axis=1)
+        for value in outputs.values():
+            bad |= beyond_limit(value, limit)
+        if np.any(bad):
+            run, k = np.unravel_index(int(np.argmax(bad.ravel())), bad.shape)
+            _diverged(run, times, max(k - 1, 0), labels, states, limit)
     return BatchResult(time=times, states=states, outputs=outputs, state_labels=labels,
                        controller=name, nfev=nfev, engine=used)
 
 
-def _kernel(engine, loop, method, tolerance, callable_d):
+def _diverged(run, times, good, labels, states, limit):
+    raise SimulationError(
+        f"batched simulation: run {run} diverged (a state or output is non-finite or "
+        f"beyond {limit:g})",
+        times[good], dict(zip(labels, states[run, :, good].tolist(), strict=True)),
+        hint="the loop diverged; check params and gains",
+    )
+
+
+def _kernel(engine, loop, method, tolerance, callable_d, n_runs):
     """The compiled loop for `engine`, or None for the numpy engine."""
-    if engine == "numpy":
+    if engine == "numpy" or (engine == "auto" and n_runs < AUTO_COMPILED_RUNS):
         return None
 
     reasons = []
@@ -599,6 +607,11 @@ def _run_compiled(kernel, loop, times, state0, values, reference, d, d_amplitude
             hint="a perturbation or gains that make a loop diverge can cause this; "
             "check params and gains",
         )
+    diverged = np.flatnonzero(status == DIVERGED)
+    if diverged.size:  # the kernel checked every state and output at the output times
+        run = int(diverged[0])
+        first_bad = int(np.searchsorted(times, stop[run], side="left"))
+        _diverged(run, times, max(first_bad - 1, 0), loop.states, states, limit)
     outputs = {name: ys[:, j] for j, name in enumerate(loop.outputs)}
     return states, outputs, int(nfev.max(initial=0))
 

@@ -5,8 +5,13 @@ this module compiles that code with numba, together with an integrator that
 is scipy's ``RK45`` step for step (the Dormand–Prince 5(4) pair, scipy's
 initial step, error norm, step-size control and dense output at the output
 times), and runs it on each run of a batch with that run's own steps. So a
-run gets exactly the steps a single ``solve_ivp(method='RK45')`` of it would
-take, and the tolerances mean what they mean for one run.
+run gets the steps a single ``solve_ivp(method='RK45')`` of it would take
+(the same right-hand-side evaluations; only the rounding of the error
+estimate's sums differs, by ~1e-9 of a step), and the tolerances mean what
+they mean for one run. Inputs are ``c + a cos(w t)`` per run and input,
+which covers :func:`simulate_batch`'s references and disturbances; the
+states and outputs are checked against the divergence bound at every output
+time, in the kernel.
 
 The generated module is written once to a cache directory (``AUV_CONTROL_CACHE``,
 else ``$XDG_CACHE_HOME/auv_control`` or ``~/.cache/auv_control``), under a
@@ -115,7 +120,7 @@ def _integrator(update, output, njit, module):
         n_runs, nx = x0s.shape
         nt = times.size
         t0, t_bound = times[0], times[-1]
-        K = np.empty((7, nx))
+        K, Q = np.empty((7, nx)), np.empty((nx, 4))
         y, y_new, y_tmp = np.empty(nx), np.empty(nx), np.empty(nx)
         f, scale, err = np.empty(nx), np.empty(nx), np.empty(nx)
         u = np.empty(uc.shape[1])
@@ -151,6 +156,7 @@ def _integrator(update, output, njit, module):
             h_abs = min(100 * h0, h1, interval, max_step)
 
             j = 0
+            t_end = t
             state = FINISHED
             while t != t_bound:
                 # scipy.integrate._ivp.rk.RungeKutta._step_impl
@@ -208,35 +214,53 @@ def _integrator(update, output, njit, module):
                         rejected = True
                 if state != FINISHED:
                     break
-                # Dense output (scipy's RkDenseOutput) at the output times in (t, t_new].
+                # Dense output (scipy's RkDenseOutput, Q = K^T P once per step) at the
+                # output times in (t, t_new]; each point's states and outputs checked
+                # against the bound there, as the numpy engine checks them afterwards.
+                if j < nt and times[j] <= t_new:
+                    for k in range(nx):
+                        for m in range(4):
+                            q = 0.0
+                            for s in range(7):
+                                q += K[s, k] * _P[s, m]
+                            Q[k, m] = q
                 while j < nt and times[j] <= t_new:
                     x = (times[j] - t) / h
                     for k in range(nx):
                         acc, p = 0.0, 1.0
                         for m in range(4):
                             p *= x
-                            q = 0.0
-                            for s in range(7):
-                                q += K[s, k] * _P[s, m]
-                            acc += q * p
+                            acc += Q[k, m] * p
                         y_at[k] = states[i, k, j] = h * acc + y[k]
                     inputs(times[j], u, i, uc, ua, uw)
                     output(times[j], y_at, u, pv[i], y_out)
                     outputs[i, :, j] = y_out
+                    for k in range(nx):
+                        if not abs(y_at[k]) <= limit:  # beyond the bound, or not a number
+                            state = DIVERGED
+                    for k in range(y_out.size):
+                        if not abs(y_out[k]) <= limit:
+                            state = DIVERGED
                     j += 1
-                t = t_new
+                    if state != FINISHED:  # kept: the point where it passed the bound
+                        t_end = times[j - 1]
+                        break
+                if state != FINISHED:
+                    break
+                t = t_end = t_new
                 y[:] = y_new
                 f[:] = K[6]
                 for k in range(nx):
-                    if not abs(y[k]) <= limit:  # beyond the bound, or not a number
+                    if not abs(y[k]) <= limit:  # between output times
                         state = DIVERGED
                 if state != FINISHED:
                     break
+            # A stopped run: NaN from the first point it did not reach or passed the bound.
             states[i, :, j:] = np.nan
             outputs[i, :, j:] = np.nan
             nfev[i] = calls
             status[i] = state
-            stop[i] = t
+            stop[i] = t_end
 
     return jit(run)
 
@@ -287,12 +311,14 @@ class CompiledLoop:
         max_step : float, optional
             Largest step [s].
         limit : float, optional
-            A run stops (status 2) once a state passes it in magnitude.
+            A run stops (status 2) once a state passes it in magnitude, or a
+            state or output at an output time does (or is not a number).
 
         Returns
         -------
         states : ndarray, shape (N, nx, n_t)
-            NaN after a run stopped.
+            NaN after the last output time a run reached (for a run that
+            passed `limit` at an output time, that time's values are kept).
         outputs : ndarray, shape (N, ny, n_t)
             The block's outputs at the output times; NaN after a run stopped.
         nfev : ndarray of int, shape (N,)
@@ -300,7 +326,8 @@ class CompiledLoop:
         status : ndarray of int, shape (N,)
             0 finished, -1 step too small, 2 diverged.
         stop : ndarray, shape (N,)
-            Time each run ended [s].
+            Time each run ended [s]: the final time, the output time at
+            which it passed `limit`, or the step's end where it did.
 
         Examples
         --------
