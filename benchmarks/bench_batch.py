@@ -83,6 +83,7 @@ from auv_control import (  # noqa: E402
     simulate,
     simulate_batch,
 )
+from auv_control.simulation import batch as batch_module  # noqa: E402
 from auv_control.simulation import kernel as kernel_module  # noqa: E402
 from auv_control.simulation.batch import batch_loop  # noqa: E402
 from auv_control.studies.montecarlo import _sample_factors  # noqa: E402
@@ -341,9 +342,16 @@ def main():
     rows = {}
     for n in sizes:
         kx0, kp, kin, _ = kernel_inputs(smc, plants, n)
-        t_limit, (s_lim, y_lim, nfev_lim, *_) = cpu(limit.run, times, kx0, kp, kin, **TOL)
-        t_kern, (s_k, y_k, nfev_k, *_) = cpu(kernel.run, times, kx0, kp, kin, **TOL)
-        t_batch, res = cpu(batch, n, "compiled")
+        # Interleaved, so that a change of the machine's load hits all three alike.
+        t_limit = t_kern = t_batch = np.inf
+        for _ in range(1 if quick else 5):
+            t, (s_lim, y_lim, nfev_lim, *_) = cpu(limit.run, times, kx0, kp, kin, repeat=1,
+                                                  **TOL)
+            t_limit = min(t_limit, t)
+            t, (s_k, y_k, nfev_k, *_) = cpu(kernel.run, times, kx0, kp, kin, repeat=1, **TOL)
+            t_kern = min(t_kern, t)
+            t, res = cpu(batch, n, "compiled", repeat=1)
+            t_batch = min(t_batch, t)
         rows[n] = (t_limit / n, t_kern / n, t_batch / n, nfev_lim.mean(), res)
         if n == n_max:
             limit_state = (s_lim, y_lim, nfev_lim, s_k, y_k, nfev_k)
@@ -353,6 +361,8 @@ def main():
         limit_run = rows[n_max][0]
         n_mc = n_max
         t_mc, _ = cpu(monte_carlo, n_mc, seed=1, repeat=1)
+        chunk = batch_module.AUTO_COMPILED_RUNS  # the smallest chunk 'auto' compiles
+        t_mc_chunk, _ = cpu(monte_carlo, n_mc, seed=1, chunk_size=chunk, repeat=1)
         print()
         print(f"Goal 1: a batch / Monte Carlo run <= {GOAL_BATCH:g}x the compiled limit "
               "(N >= 10,000, one core)")
@@ -371,6 +381,12 @@ def main():
         print(f"  {'monte_carlo(N), metrics included, serial':<44} {n_mc:7d} "
               f"{1e3 * t_mc / n_mc:8.4f} {t_mc / n_mc / limit_run:8.2f}  <= {GOAL_BATCH:g}: "
               f"{verdict}")
+        ratio = t_mc_chunk / n_mc / limit_run
+        print(f"  {f'monte_carlo(N, chunk_size={chunk})':<44} {n_mc:7d} "
+              f"{1e3 * t_mc_chunk / n_mc:8.4f} {ratio:8.2f}  <= {GOAL_BATCH:g}: "
+              f"{'met' if ratio <= GOAL_BATCH else 'NOT met'}")
+        print(f"  {'':<44} (default chunks of 500 runs: engine 'auto' compiles from "
+              f"{chunk} runs)")
         print(f"  {'simulate_batch(engine=numpy), the fallback':<44} {n_numpy:7d} "
               f"{1e3 * t_numpy / n_numpy:8.4f} {t_numpy / n_numpy / limit_run:8.2f}  "
               "(one solve for all runs)")
