@@ -305,8 +305,8 @@ def main():
         lines.append(text)
         builtins.print(text, flush=True)
 
-    def check(label, value, bound, extra=""):
-        ok = value <= bound
+    def check(label, value, bound, extra="", also=True):
+        ok = value <= bound and also
         if not ok:
             failures.append(label)
         print(f"  {label:<60} {value:8.1e} <= {bound:.0e} {'ok' if ok else 'FAILED'}"
@@ -486,11 +486,9 @@ def main():
     print()
     print("Agreement (max |difference| over runs and times)")
     s_lim, y_lim, nfev_lim, s_k, y_k, nfev_k = limit_state
-    same = "equal" if np.array_equal(nfev_lim, nfev_k) else "DIFFER"
+    same = np.array_equal(nfev_lim, nfev_k)
     check("limit vs traced kernel, paper SMC: states", float(np.abs(s_lim - s_k).max()),
-          STEP_BOUND, f"  (RHS evaluations {same})")
-    if not np.array_equal(nfev_lim, nfev_k):
-        failures.append("limit nfev")
+          STEP_BOUND, f"  (RHS evaluations {'equal' if same else 'DIFFER'})", also=same)
     tau_scale = float(np.abs(y_k[:, 3]).max())
     check("limit vs traced kernel, paper SMC: outputs", float(np.abs(y_lim - y_k).max()),
           STEP_BOUND * tau_scale, f"  (rtol x max |tau| = {tau_scale:.0f} N m)")
@@ -505,10 +503,8 @@ def main():
     check(f"compiled vs numpy engine, paper SMC, {n_numpy} runs: states", diff, bound,
           "  (the local error bound summed over both engines' steps)")
     for name, worst, same in agreement:
-        if not same:
-            failures.append(f"{name} nfev")
         check(f"compiled vs solve_ivp(RK45) per run: {name}", worst, STEP_BOUND,
-              f"  (RHS evaluations {'equal' if same else 'DIFFER'}; 3 runs)")
+              f"  (RHS evaluations {'equal' if same else 'DIFFER'}; 3 runs)", also=same)
     for name, worst in fused_checks:
         check(f"fused simulate vs interconnect: {name}", worst, 1e-9)
     for name, worst in baseline_checks:
