@@ -5,9 +5,10 @@ this module compiles that code with numba, together with an integrator that
 is scipy's ``RK45`` step for step (the Dormand–Prince 5(4) pair, scipy's
 initial step, error norm, step-size control and dense output at the output
 times), and runs it on each run of a batch with that run's own steps. So a
-run gets the steps a single ``solve_ivp(method='RK45')`` of it would take
-(the same right-hand-side evaluations; only the rounding of the error
-estimate's sums differs, by ~1e-9 of a step), and the tolerances mean what
+run gets the steps a single ``solve_ivp(method='RK45')`` of it would take,
+up to the rounding of the error estimate's sums (~1e-9 of a step; at a kink,
+such as a saturation, that can flip one step's acceptance, after which the
+steps differ while both meet the tolerance), and the tolerances mean what
 they mean for one run. Inputs are ``c + a cos(w t)`` per run and input,
 which covers :func:`simulate_batch`'s references and disturbances; the
 states and outputs are checked against the divergence bound at every output
