@@ -178,6 +178,33 @@ def test_auto_uses_the_compiled_engine_when_it_can_and_says_so():
         simulate_batch(1.0, method="DOP853", d=lambda t: 0.0, engine="compiled")
     with pytest.raises(ValueError, match="engine must be one of"):
         simulate_batch(1.0, engine="fast")
+    with pytest.raises(ValueError, match=r"cannot run a sampled controller \(period\)"):
+        simulate_batch(1.0, period=0.05, engine="compiled")
+
+
+def test_a_monte_carlo_runs_one_engine_for_all_its_chunks(monkeypatch):
+    # 1,200 runs in chunks of 400: 'auto' compiles for the study (n >= 1,000), so every
+    # chunk runs compiled although each is below the batch threshold; a sampled study
+    # and engine='numpy' run numpy; the engines' metrics agree to the tolerance.
+    engines = []
+    real = ac.studies.montecarlo.simulate_batch
+
+    def spy(*args, **kwargs):
+        result = real(*args, **kwargs)
+        engines.append(result.engine)
+        return result
+
+    monkeypatch.setattr(ac.studies.montecarlo, "simulate_batch", spy)
+    short = {"duration": 6.0, "tail": 1.0, "chunk_size": 400, "seed": 3}
+    compiled = ac.monte_carlo(1200, **short)
+    assert engines == ["compiled"] * 3
+    engines.clear()
+    numpy = ac.monte_carlo(1200, engine="numpy", **short)
+    assert engines == ["numpy"] * 3
+    np.testing.assert_allclose(compiled.metrics["settling_time"],
+                               numpy.metrics["settling_time"], rtol=0, atol=1e-3)
+    with pytest.raises(ValueError, match="cannot run a sampled controller"):
+        ac.monte_carlo(4, period=0.05, engine="compiled")
 
 
 def test_without_numba_the_numpy_engine_runs(monkeypatch):

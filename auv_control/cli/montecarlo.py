@@ -21,11 +21,12 @@ __all__: list[str] = []
 
 DEFAULT_OUT = "auv_control_montecarlo"
 
-#: ``studies.montecarlo.SAMPLERS``, ``TAIL`` [s] and ``CHUNK_SIZE``, as the parser shows
-#: them (see ``common``).
+#: ``studies.montecarlo.SAMPLERS``, ``TAIL`` [s] and ``CHUNK_SIZE``, and
+#: ``simulation.batch.ENGINES``, as the parser shows them (see ``common``).
 SAMPLERS = ("uniform", "corners", "lhs")
 TAIL = 5.0
 CHUNK_SIZE = 2000
+ENGINES = ("auto", "compiled", "numpy")
 
 
 def register(subparsers):
@@ -60,6 +61,9 @@ def register(subparsers):
     parser.add_argument("--chunk-size", type=count, default=None,
                         help="runs per batched solve (default: even chunks of at most "
                         f"{CHUNK_SIZE})")
+    parser.add_argument("--engine", choices=ENGINES, default="auto",
+                        help="batch engine (default auto: compiled with numba from 1000 runs "
+                        "when installed, else numpy)")
     add_output_arguments(parser, DEFAULT_OUT)
     parser.set_defaults(func=run)
     return parser
@@ -167,7 +171,7 @@ def run(args):
         args.n, box=args.box, sampler=args.sampler, seed=args.seed,
         controller=args.controller, scenario=args.scenario, tail=args.tail,
         workers=args.workers if args.workers > 1 else None, chunk_size=args.chunk_size,
-        progress=Progress("montecarlo", "runs") if chunks > 1 else None,
+        engine=args.engine, progress=Progress("montecarlo", "runs") if chunks > 1 else None,
     )
     out.write_text("runs.csv", result.to_csv())
     out.write_text(

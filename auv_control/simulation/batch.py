@@ -434,10 +434,11 @@ def simulate_batch(
     same as in a batch that keeps everything. Memory is that of the kept
     arrays plus one chunk's working arrays, whatever ``N``.
 
-    The compiled engine steps each run on its own, exactly as one
-    ``solve_ivp(method='RK45')`` of that run would (the same steps and
-    right-hand-side evaluations; the tests check both), so its results agree
-    with the numpy engine's to the solver's tolerance, not bitwise. Its first
+    The compiled engine steps each run on its own, as one
+    ``solve_ivp(method='RK45')`` of that run would (the same algorithm and,
+    up to rounding, the same steps; the tests check the evaluation counts and
+    the states), so its results agree with the numpy engine's to the
+    solver's tolerance, not bitwise. Its first
     use of a loop compiles it (a few seconds); the machine code is cached on
     disk (see :mod:`auv_control.simulation.kernel`) for later calls and
     processes. Each run being stepped on its own, its results do not depend
@@ -568,10 +569,13 @@ def simulate_batch(
     solver = {"method": method, "rtol": rtol, "atol": atol, "max_step": max_step}
     sampled = kernel = None
     if period is not None:  # sampled-data control: simulation/sampled.py
+        if engine == "compiled":
+            raise ValueError("engine='compiled' cannot run a sampled controller (period); "
+                             "use engine='numpy' or 'auto'")
         parts = batch_parts(plant, controller, actuator, model=model, **options)
         sampled = (parts, name, period, delay)
     else:
-        kernel = _kernel(engine, loop, method, tolerance, callable(d), n_runs)
+        kernel = batch_kernel(engine, loop, method, tolerance, callable(d), n_runs)
     per_run_arguments = {"values": values, "reference": reference, "d": d,
                          "d_amplitude": per_run("d_amplitude", d_amplitude),
                          "d_frequency": per_run("d_frequency", d_frequency)}
@@ -703,7 +707,7 @@ def _diverged(run, times, good, labels, states, limit, offset=0):
     )
 
 
-def _kernel(engine, loop, method, tolerance, callable_d, n_runs):
+def batch_kernel(engine, loop, method, tolerance, callable_d, n_runs):
     """The compiled loop for `engine`, or None for the numpy engine."""
     if engine == "numpy" or (engine == "auto" and n_runs < AUTO_COMPILED_RUNS):
         return None

@@ -25,7 +25,7 @@ from scipy.stats import qmc
 from .._validation import check_choice, check_count, check_names, check_real
 from ..blocks.protocol import block_of
 from ..controllers.sliding_mode import CONTROLLERS, check_gains
-from ..simulation.batch import batch_loop, simulate_batch
+from ..simulation.batch import ENGINES, batch_kernel, batch_loop, simulate_batch
 from ..simulation.batch_inputs import steering_coefficients
 from ..simulation.response import SimulationError
 from ..vehicles.parameters import SteeringParameters, check_parameters
@@ -357,7 +357,7 @@ def monte_carlo(
     plant=None, actuator=None, coefficients=None, model=None, duration=None, tail=TAIL,
     threshold=THRESHOLD,
     executor=None, workers=None, chunk_size=None, keep_psi=None, grid=201,
-    progress=None, period=None, delay=0,
+    progress=None, period=None, delay=0, engine="auto",
 ):
     r"""Monte Carlo study of the heading loop over a box of plant coefficients.
 
@@ -460,6 +460,13 @@ def monte_carlo(
         samples, :func:`simulate_sampled_batch`); default None, continuous.
     delay : int, optional
         Computation delay [samples], >= 0, with `period` (default 0).
+    engine : {'auto', 'compiled', 'numpy'}, optional
+        The batch engine of every chunk, as for :func:`simulate_batch`,
+        chosen once for the whole study: ``'auto'`` (default) compiles when
+        `n` is at least 1,000 and the loop can be compiled (numba installed,
+        the loop traceable, no `period`), so that every chunk, whatever its
+        size, runs the same engine. The loop is compiled in the calling
+        process first, so that workers load it from the cache.
 
     Returns
     -------
@@ -597,6 +604,7 @@ def monte_carlo(
                                   law=kwargs.get("law", "corrected"))
     # What the metrics need of each run; simulate_batch drops the rest as it goes.
     kwargs["keep"] = tuple(k for k in loop.outputs if k in ("psi", "e1", "s", command))
+    kwargs["engine"] = _study_engine(engine, loop, n, period, kwargs)
 
     factors = _sample_factors(n, k, box, sampler, seed)
     nominal = model.as_dict() if plant_block is None else dict(plant_block.params)
@@ -667,6 +675,18 @@ def monte_carlo(
         final_error=final, converged=converged, diverged=diverged, summary=summary,
         envelope=envelope, psi=psi, settings=settings,
     )
+
+
+def _study_engine(engine, loop, n, period, kwargs):
+    """The one engine of every chunk ('compiled' or 'numpy'), compiling the loop here."""
+    check_choice("engine", engine, ENGINES)
+    if period is not None:
+        if engine == "compiled":
+            raise ValueError("engine='compiled' cannot run a sampled controller (period); "
+                             "use engine='numpy' or 'auto'")
+        return "numpy"
+    kernel = batch_kernel(engine, loop, "RK45", "per-run", callable(kwargs.get("d")), n)
+    return "numpy" if kernel is None else "compiled"
 
 
 def _chunk_bounds(n, chunk_size):
