@@ -247,3 +247,16 @@ def test_the_solver_does_not_crawl_at_the_fin_limit():
     slewed = run(rudder_actuator(max_angle=np.radians(80), max_rate=rate))
     assert np.mean(np.abs(np.diff(slewed.y[3]) / np.diff(slewed.t)) > 0.999 * rate) > 0.05
     assert angle.nfev < 1.2 * free.nfev and slewed.nfev < 1.2 * free.nfev
+
+
+def test_the_rudder_terms_given_once_are_those_computed_on_each_call():
+    # The finned controllers compute the nominal (b, c) at build time: the same law, bitwise.
+    from auv_control import RemusParameters, fin_sliding_mode_law, remus_yaw_acceleration
+
+    model = RemusParameters.prestero().as_dict() | {"u0": 1.5}
+    rudder = remus_yaw_acceleration(0.0, 0.0, model)[1:]
+    rng = np.random.default_rng(2)
+    for _ in range(10):
+        v, r, psi, z = rng.normal(size=4)
+        args = (0.3, 0.0, 0.0, v, r, psi, z, model, 1.0, 0.25, 0.2, 0.05)
+        assert fin_sliding_mode_law(*args, rudder=rudder) == fin_sliding_mode_law(*args)

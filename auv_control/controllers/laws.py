@@ -233,6 +233,7 @@ def desired_yaw_acceleration(
 
 def fin_sliding_mode_law(
     psi_d, r_d, rdot_d, v, r, psi, z, model, a1, a2, beta, eps, *, boundary="sat", wrap=False,
+    rudder=None,
 ):
     r"""Rudder command, sliding variable and heading error of the (I)SMC on the REMUS 100.
 
@@ -268,6 +269,9 @@ def fin_sliding_mode_law(
         Boundary-layer function (default ``'sat'``).
     wrap : bool, optional
         Wrap the heading error to ``(-pi, pi]`` (default False).
+    rudder : tuple, optional
+        The model's ``(b, c)`` of :func:`remus_yaw_acceleration`, computed
+        once (default: computed on each call).
 
     Returns
     -------
@@ -298,5 +302,5 @@ def fin_sliding_mode_law(
     rdot_c, s, e1 = desired_yaw_acceleration(
         psi_d, r_d, rdot_d, r, psi, z, a1, a2, beta, eps, boundary=boundary, wrap=wrap
     )
-    a, b, _ = remus_yaw_acceleration(v, r, model)
+    a, b, _ = remus_yaw_acceleration(v, r, model, rudder)
     return (rdot_c - a) / b, s, e1

@@ -4,6 +4,7 @@ from .._validation import check_choice, check_name, check_real
 from ..blocks.protocol import Block
 from ..vehicles.actuators import FIN_LIMIT, check_max_angle, clip
 from ..vehicles.parameters import SteeringParameters, check_parameters
+from ..vehicles.remus import remus_yaw_acceleration
 from ..vehicles.remus_parameters import RemusParameters
 from .laws import BOUNDARY_LAYERS, fin_sliding_mode_law, heading_error, sliding_mode_law
 
@@ -67,7 +68,10 @@ def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, inte
     # perturbed plant passed as ``params`` must not perturb the controller.
     reference = ["psi_d", "r_d", "rdot_d"] if feedforward else ["psi_d"]
     if finned:
-        law_of, options = fin_sliding_mode_law, {"boundary": boundary, "wrap": wrap}
+        # The nominal rudder terms (b, c) are constants of the controller: once.
+        rudder = remus_yaw_acceleration(0.0, 0.0, nominal)[1:]
+        law_of = fin_sliding_mode_law
+        options = {"boundary": boundary, "wrap": wrap, "rudder": rudder}
     else:
         law_of, options = sliding_mode_law, {"boundary": boundary, "law": law, "wrap": wrap}
 

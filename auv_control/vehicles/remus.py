@@ -108,7 +108,7 @@ def remus_derivatives(x, delta, d, p):
     return stacked(v_dot, r_dot, r)
 
 
-def remus_yaw_acceleration(v, r, p):
+def remus_yaw_acceleration(v, r, p, rudder=None):
     r"""The yaw acceleration as affine in the rudder: ``r' = a(v, r) + b delta + c d``.
 
     From the second row of the solved mass matrix, so the rudder's sway force
@@ -124,6 +124,10 @@ def remus_yaw_acceleration(v, r, p):
         Yaw rate [rad/s].
     p : Mapping
         Coefficients by field name and ``'u0'`` [m/s].
+    rudder : tuple of two floats, optional
+        ``(b, c)`` as this function returns them for the same `p`, computed
+        once by the caller (they do not depend on ``v`` and ``r``): a
+        controller's nominal model evaluates them at build time.
 
     Returns
     -------
@@ -144,6 +148,8 @@ def remus_yaw_acceleration(v, r, p):
     """
     matrix = mass_matrix(p)
     _, a = _solve(matrix, *remus_forces(v, r, 0.0, p))
+    if rudder is not None:
+        return (a, *rudder)
     zero = 0.0 * p["u0"]
     _, b = _solve(matrix, *remus_forces(zero, zero, 1.0, p))
     _, c = _solve(matrix, zero, 1.0 + zero)
