@@ -385,8 +385,8 @@ def main():
         print(f"  {f'monte_carlo(N, chunk_size={chunk})':<44} {n_mc:7d} "
               f"{1e3 * t_mc_chunk / n_mc:8.4f} {ratio:8.2f}  <= {GOAL_BATCH:g}: "
               f"{'met' if ratio <= GOAL_BATCH else 'NOT met'}")
-        print(f"  {'':<44} (default chunks of 500 runs: engine 'auto' compiles from "
-              f"{chunk} runs)")
+        print(f"  {'':<44} (the study picks one engine for all its chunks: compiled "
+              f"from {chunk} runs in all)")
         print(f"  {'simulate_batch(engine=numpy), the fallback':<44} {n_numpy:7d} "
               f"{1e3 * t_numpy / n_numpy:8.4f} {t_numpy / n_numpy / limit_run:8.2f}  "
               "(one solve for all runs)")
