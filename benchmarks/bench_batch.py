@@ -68,6 +68,7 @@ import control as ct  # noqa: E402
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
+from _machine import cpu_model  # noqa: E402  (benchmarks/, the script's folder)
 from numba import njit  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
@@ -272,17 +273,6 @@ def compile_times():
         return [tuple(map(float, subprocess.run(
             [sys.executable, "-c", code], env=env, check=True, capture_output=True,
             text=True).stdout.split())) for _ in range(2)]
-
-
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as stream:
-            for line in stream:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def main():

@@ -41,6 +41,8 @@ import sys
 import time
 from pathlib import Path
 
+from _machine import cpu_model  # noqa: E402  (benchmarks/, the script's folder)
+
 ROOT = Path(__file__).resolve().parent.parent
 GOAL = 0.5  # [s], issue 16, goal 5
 HEAVY = ("control", "scipy", "matplotlib", "numba")
@@ -102,17 +104,6 @@ def heavy_modules(code, env):
     done = subprocess.run([sys.executable, "-c", code + report], env=env, check=True,
                           capture_output=True, text=True)
     return json.loads(done.stdout.splitlines()[-1])
-
-
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as stream:
-            for line in stream:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def main():

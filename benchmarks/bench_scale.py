@@ -40,6 +40,7 @@ import sys
 import time
 
 import numpy as np
+from _machine import cpu_model  # noqa: E402  (benchmarks/, the script's folder)
 
 # The package is imported inside the functions, not here: dask's worker processes
 # start by importing this script (multiprocessing's spawn), and an existing
@@ -75,17 +76,6 @@ def measured(function, workers_cpu=None):
     wall = time.perf_counter() - start
     workers = workers_cpu() - w0 if workers_cpu else 0.0
     return wall, time.process_time() - cpu0, workers, result
-
-
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as stream:
-            for line in stream:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def peak_bytes(who):
