@@ -236,3 +236,12 @@ def test_the_kernel_is_written_once_and_cached(monkeypatch, tmp_path):
     second = compile_loop(loop)  # a new process would do the same: load, not rewrite
     assert second.path == first.path and second.path.stat().st_mtime_ns == stamp
     assert "def update(t, x, u, p, out):" in first.path.read_text()
+
+
+def test_an_unwritable_cache_falls_back_to_one_private_directory(monkeypatch, tmp_path):
+    blocked = tmp_path / "file"
+    blocked.write_text("")  # a file where the directory should be: mkdir fails
+    monkeypatch.setenv("AUV_CONTROL_CACHE", str(blocked))
+    monkeypatch.setattr(kernel_module, "_PRIVATE", None)
+    first, second = kernel_module._cache_dir(), kernel_module._cache_dir()
+    assert first == second and first.is_dir() and blocked not in first.parents

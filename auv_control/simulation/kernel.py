@@ -367,6 +367,7 @@ class CompiledLoop:
 
 
 _LOADED = {}
+_PRIVATE = None  # the directory used when the cache directory is not writable
 
 #: The one signature of a generated ``integrate``: compiled when the module is
 #: imported (or loaded from numba's cache), never again for other array types, so
@@ -386,8 +387,11 @@ def _cache_dir():
         probe = path / f".probe-{os.getpid()}"
         probe.write_text("")
         probe.unlink()
-    except OSError:  # not writable: compile in a private directory, without a cache
-        path = pathlib.Path(tempfile.mkdtemp(prefix="auv_control-kernels-"))
+    except OSError:  # not writable: compile in one private directory of this process
+        global _PRIVATE
+        if _PRIVATE is None:
+            _PRIVATE = pathlib.Path(tempfile.mkdtemp(prefix="auv_control-kernels-"))
+        path = _PRIVATE
     return path
 
 
