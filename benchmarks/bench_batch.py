@@ -56,7 +56,6 @@ for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
     os.environ[_name] = "1"
 
 import argparse  # noqa: E402
-import builtins  # noqa: E402
 import platform  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
@@ -68,7 +67,7 @@ import control as ct  # noqa: E402
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
-from _machine import cpu_model  # noqa: E402  (benchmarks/, the script's folder)
+from _report import Report, cpu_model  # noqa: E402  (benchmarks/, the script's folder)
 from numba import njit  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
@@ -289,11 +288,8 @@ def main():
     sizes = [20] if quick else args.sizes
     times = np.linspace(0.0, 5.0 if quick else 20.0, 101 if quick else 401)
     subset = 2 if quick else args.subset
-    lines, failures = [], []
-
-    def print(text=""):  # noqa: A001 - every line to stdout and to --out
-        lines.append(text)
-        builtins.print(text, flush=True)
+    report, failures = Report(), []
+    print = report.print  # noqa: A001 - every line to stdout and to --out
 
     def check(label, value, bound, extra="", also=True):
         ok = value <= bound and also
@@ -505,9 +501,7 @@ def main():
         check(f"simulate vs its scalar baseline: {name}", worst, BASELINE_BOUND)
     print()
     print("all checks passed" if not failures else f"FAILED: {', '.join(failures)}")
-    if args.out:
-        with open(args.out, "w", encoding="utf-8") as stream:
-            stream.write("\n".join(lines) + "\n")
+    report.write(args.out)
     return 1 if failures else 0
 
 

@@ -29,7 +29,6 @@ to FILE; the docs include ``docs/_static/bench_import.txt``, written that way.
 """
 
 import argparse
-import builtins
 import importlib.metadata
 import json
 import os
@@ -41,7 +40,7 @@ import sys
 import time
 from pathlib import Path
 
-from _machine import cpu_model  # noqa: E402  (benchmarks/, the script's folder)
+from _report import Report, cpu_model  # noqa: E402  (benchmarks/, the script's folder)
 
 ROOT = Path(__file__).resolve().parent.parent
 GOAL = 0.5  # [s], issue 16, goal 5
@@ -114,11 +113,8 @@ def main():
     parser.add_argument("--out", default=None, help="also write the output to this file")
     args = parser.parse_args()
     repeat = 2 if args.quick else args.repeat
-    lines = []
-
-    def print(text=""):  # noqa: A001 - every line to stdout and to --out
-        lines.append(text)
-        builtins.print(text, flush=True)
+    report = Report()
+    print = report.print  # noqa: A001 - every line to stdout and to --out
 
     env = environment()
     version = importlib.metadata.version
@@ -155,9 +151,7 @@ def main():
         loaded = heavy_modules(code, env)
         failed |= bool(loaded)
         print(f"after {label}: {', '.join(loaded) or 'none'} of {', '.join(HEAVY)} imported")
-    if args.out:
-        with open(args.out, "w", encoding="utf-8") as stream:
-            stream.write("\n".join(lines) + "\n")
+    report.write(args.out)
     return 1 if failed else 0
 
 

@@ -40,7 +40,7 @@ import sys
 import time
 
 import numpy as np
-from _machine import cpu_model  # noqa: E402  (benchmarks/, the script's folder)
+from _report import Report, cpu_model  # noqa: E402  (benchmarks/, the script's folder)
 
 # The package is imported inside the functions, not here: dask's worker processes
 # start by importing this script (multiprocessing's spawn), and an existing
@@ -140,19 +140,14 @@ def main():
     if args.child:
         child(args.child[0], int(args.child[1]))
         return 0
-    lines = []
-
-    def print(text=""):  # noqa: A001 - every line to stdout and to --out
-        lines.append(text)
-        builtins.print(text, flush=True)
+    report = Report()
+    print = report.print  # noqa: A001 - every line to stdout and to --out
 
     if args.memory:
         print(f"machine: {cpu_model()}, {os.cpu_count()} CPUs (nproc), "
               f"Python {platform.python_version()}, NumPy {np.__version__}")
         memory(args.memory, print)
-        if args.out:
-            with open(args.out, "w", encoding="utf-8") as stream:
-                stream.write("\n".join(lines) + "\n")
+        report.write(args.out)
         return 0
     import distributed  # the optional extra: pip install auv-control[distributed]
 
@@ -210,9 +205,7 @@ def main():
                 line += f" {t1 / (WORKERS * wall):10.1%} {GOAL:6.0%}"
             print(line)
         print(f"load average {os.getloadavg()[0]:.1f} after")
-    if args.out:
-        with open(args.out, "w", encoding="utf-8") as stream:
-            stream.write("\n".join(lines) + "\n")
+    report.write(args.out)
     return 0 if agree else 1
 
 
