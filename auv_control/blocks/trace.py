@@ -86,10 +86,8 @@ class _Graph:
 
     def lift(self, value, what):
         """A symbol for `value`: a symbol of this graph, or a real number."""
-        if isinstance(value, _Symbol):
-            return value
         if isinstance(value, np.ndarray) and value.ndim == 0:
-            value = value[()]
+            value = value[()]  # a 0-d array: of a number, or of a symbol (object dtype)
         if isinstance(value, _Symbol):
             return value
         if isinstance(value, (numbers.Real, np.bool_)):

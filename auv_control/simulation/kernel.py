@@ -89,14 +89,13 @@ def compiled_available():
 def _integrator(update, output, njit, module):
     """The per-run RK45 loop over a batch, calling the compiled `update` and `output`.
 
-    Its functions are renamed into `module` (the generated module's name) before
+    Its functions are moved into `module` (the generated module's name) before
     they are compiled: numba names machine code by module and qualified name, and
     two loops' integrators loaded in one process must not share a symbol.
     """
 
     def jit(function):
         function.__module__ = module
-        function.__qualname__ = f"{function.__name__}"
         return njit(function, error_model="numpy")
 
     @jit
