@@ -112,21 +112,15 @@ def test_printed_law_fails_and_corrected_tracks():
     ("plant", "controller", "error", "match"),
     [
         (None, smc_controller(), TypeError, "plant must be a python-control IO system"),
-        (steering_plant(), "smc", TypeError, "controller must be a python-control IO system"),
+        (steering_plant(), "smc", TypeError, "controllers must be a python-control IO system"),
         (steering_plant(name="smc"), smc_controller(), ValueError, "share the name 'smc'"),
-        (ct.nlsys(None, lambda t, x, u, p: u, inputs=["tau"], outputs=["v", "r", "psi"],
-                  name="p"), smc_controller(), ValueError, r"plant 'p' lacks the input\(s\) 'd'"),
         # Any controller may join the loop (issue 10), so a missing 's' is no longer an
-        # error; a missing command, reference or measurement is, and the message names it.
+        # error; a missing command is, and the message names it. A reference or a plant
+        # input that nothing drives is an input of the loop (issue 20), not an error.
         (steering_plant(), ct.nlsys(None, lambda t, x, u, p: u[:1],
                                     inputs=["psi_d", "v", "r", "psi"], outputs=["s"], name="c"),
-         ValueError, r"controller 'c' lacks the output\(s\) 'tau' \(or 'tau_c'\)"),
-        (steering_plant(), ct.nlsys(None, lambda t, x, u, p: u[:1],
-                                    inputs=["psi", "r"], outputs=["tau"], name="c"),
-         ValueError, r"controller 'c' lacks the input\(s\) 'psi_d'"),
-        (steering_plant(), ct.nlsys(None, lambda t, x, u, p: u[:1],
-                                    inputs=["psi_d", "psi", "q"], outputs=["tau"], name="c"),
-         ValueError, r"input\(s\) 'q', which are neither outputs of plant 'auv'"),
+         ValueError, r"no controller drives plant 'auv': controller 'c' lacks the output\(s\) "
+         r"'tau' \(or 'tau_c'\)"),
         (steering_plant(), ct.nlsys(None, lambda t, x, u, p: u[:1], params={"N_r": 1.0},
                                     inputs=["psi_d", "psi"], outputs=["tau"], name="c"),
          ValueError, r"plant and controller both have the parameter 'N_r'"),

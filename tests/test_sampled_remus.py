@@ -97,7 +97,7 @@ def test_a_remus_chatter_map_needs_a_threshold_in_the_commands_unit():
 
 def test_an_actuator_that_does_not_fit_is_refused():
     plant, fin, smc, _ = _remus()
-    with pytest.raises(TypeError, match="actuator must be a python-control IO system, got str"):
+    with pytest.raises(TypeError, match="actuator must be a python-control IO system.*got str"):
         sampled_loop(plant, smc, 0.1, actuator="rudder")
     with pytest.raises(ValueError, match="actuator 'rudder' must have one input .* "
                                          "it has inputs 'delta_c' and outputs 'delta'"):

@@ -1,219 +1,94 @@
-"""The heading loop: plant, optional actuator and controller joined by signal name.
+"""A loop of many blocks: a plant, its actuators and its controllers joined by signal name.
 
 One rule decides every connection, for :func:`closed_loop` (through
-``control.interconnect``) and for the batch engine (through :func:`compose`):
+``control.interconnect``) and for the batch engine (through :func:`compose`),
+as ``interconnect`` matches names:
 
-- a controller input named like a plant output is that measurement; the
-  others must be references (``psi_d``, and ``r_d``, ``rdot_d`` for
-  feedforward) and become inputs of the loop;
-- a controller output named ``u`` or ``u_c`` (a command) drives the plant
-  input ``u``, through the actuator when one is given (the actuator's input
-  is the command, its output the plant input ``u``);
-- the plant inputs that nothing drives (the disturbance ``d``) become inputs
-  of the loop.
+- a controller output named like a plant input ``u`` (or ``u_c``, a command)
+  drives it; where an actuator's output is that plant input, the controller
+  output named like the actuator's input, ``u`` or ``u_c`` drives the actuator
+  instead;
+- a controller output named like another controller's input feeds it (a
+  guidance block's ``psi_d`` into the heading autopilot);
+- a controller input named like a plant output (or an actuator's output) that
+  no controller drives is that measurement;
+- what nothing drives stays an input of the loop: references, disturbances,
+  an ocean current; one loop input feeds every part that reads that name.
+
+A signal driven twice, a controller that drives nothing, a ``*_c`` command
+with no destination, no command to the plant at all, and outputs that depend
+on each other with no state between them (an algebraic loop) are errors that
+name the signal. The paper's loop (one controller, one command) is the
+special case.
 """
-
-import dataclasses
 
 import control as ct
 
 from .._validation import check_name
 from .compose import compose
+from .loop_rule import as_parts, loop_structure
 from .protocol import Block, block_of
 
 __all__ = ["closed_loop"]
 
-#: Reference signals a controller may read: heading [rad], its rate [rad/s]
-#: and acceleration [rad/s²].
-REFERENCES = ("psi_d", "r_d", "rdot_d")
+def closed_loop(plant, controllers, name="auv_loop", *, actuators=None, actuator=None):
+    """Join a plant, its controllers and its actuators by signal name (``control.interconnect``).
 
-
-def _names(system):
-    """(name, inputs, outputs, params) of an IO system or a Block."""
-    if isinstance(system, Block):
-        return system.name, list(system.inputs), list(system.outputs), dict(system.params)
-    return system.name, system.input_labels, system.output_labels, dict(system.params)
-
-
-def _listing(labels):
-    return ", ".join(map(repr, labels)) or "none"
-
-
-@dataclasses.dataclass(frozen=True)
-class LoopStructure:
-    """The connections of a heading loop, as ``interconnect`` and :func:`compose` take them."""
-
-    systems: list
-    connections: list
-    inplist: list
-    inputs: list
-    outlist: list
-    outputs: list
-    command: str  # the plant input driven by the controller (through the actuator)
-    command_source: str  # 'system.output' that drives it
-
-
-def loop_structure(plant, controller, actuator=None):
-    """Match plant, actuator and controller by signal name (see the module's rule).
+    The rule of this module's docstring: a controller output named like a plant
+    input (or its command ``<input>_c``) drives it, through the actuator whose
+    output that input is; a controller output named like another controller's
+    input feeds it; controller inputs named like plant outputs are
+    measurements; what nothing drives becomes an input of the loop. Any
+    system that follows the rule works, python-control systems written by
+    hand included.
 
     Parameters
     ----------
-    plant, controller : control.InputOutputSystem or Block
-        The plant (with the disturbance input ``d`` and the output ``psi``)
-        and the controller (with the input ``psi_d``).
-    actuator : control.InputOutputSystem or Block, optional
-        One input (the command) and one output (a plant input).
-
-    Returns
-    -------
-    LoopStructure
-
-    Raises
-    ------
-    ValueError
-        If a signal the loop needs is missing (the message names it), a
-        controller input is neither a measurement nor a reference, or two of
-        the systems share a name or a parameter.
-    """
-    parts = [("plant", plant), ("actuator", actuator), ("controller", controller)]
-    parts = [(role, s) for role, s in parts if s is not None]
-    names = {}
-    for role, system in parts:
-        name = _names(system)[0]
-        if name in names:
-            raise ValueError(
-                f"{names[name]} and {role} share the name {name!r}; give one another name"
-            )
-        names[name] = role
-    owner = {}
-    for role, system in parts:
-        for key in _names(system)[3]:
-            if key in owner:
-                raise ValueError(
-                    f"{owner[key]} and {role} both have the parameter {key!r}; python-control "
-                    "shares one parameter dict across a loop, so a value given for one would "
-                    "change both. Rename one."
-                )
-            owner[key] = role
-    pname, p_in, p_out, _ = _names(plant)
-    cname, c_in, c_out, _ = _names(controller)
-    if "d" not in p_in:
-        raise ValueError(f"plant {pname!r} lacks the input(s) 'd' (it has {_listing(p_in)})")
-    if "psi" not in p_out:
-        raise ValueError(f"plant {pname!r} lacks the output(s) 'psi' (it has {_listing(p_out)})")
-    if "psi_d" not in c_in:
-        raise ValueError(
-            f"controller {cname!r} lacks the input(s) 'psi_d' (it has {_listing(c_in)})"
-        )
-    stray = [u for u in c_in if u not in p_out and u not in REFERENCES]
-    if stray:
-        raise ValueError(
-            f"controller {cname!r} has the input(s) {_listing(stray)}, which are neither "
-            f"outputs of plant {pname!r} ({_listing(p_out)}) nor references "
-            f"({_listing(REFERENCES)})"
-        )
-
-    def command_for(target, outputs):
-        found = [y for y in (target, f"{target}_c") if y in outputs]
-        return found[0] if found else None
-
-    connections = [[f"{cname}.{y}", f"{pname}.{y}"] for y in c_in if y in p_out]
-    outlist = [f"{pname}.{y}" for y in p_out[::-1]]
-    outputs = list(p_out[::-1])
-    if actuator is None:
-        driven = [(u, command_for(u, c_out)) for u in p_in if u != "d"]
-        driven = [(u, y) for u, y in driven if y is not None]
-        if not driven:
-            wanted = [f"'{u}' (or '{u}_c')" for u in p_in if u != "d"]
-            raise ValueError(
-                f"controller {cname!r} lacks the output(s) {' or '.join(wanted)} for the "
-                f"input of plant {pname!r} (it has {_listing(c_out)})"
-            )
-        command, source = driven[0]
-        connections.append([f"{pname}.{command}", f"{cname}.{source}"])
-        systems = [plant, controller]
-    else:
-        aname, a_in, a_out, _ = _names(actuator)
-        if len(a_in) != 1 or len(a_out) != 1 or a_out[0] not in p_in or a_out[0] == "d":
-            raise ValueError(
-                f"actuator {aname!r} must have one input (the command) and one output that "
-                f"is an input of plant {pname!r} other than 'd' ({_listing(p_in)}); it has "
-                f"inputs {_listing(a_in)} and outputs {_listing(a_out)}"
-            )
-        command = a_out[0]
-        source = command_for(command, c_out) or command_for(a_in[0], c_out)
-        if source is None:
-            raise ValueError(
-                f"controller {cname!r} lacks the output(s) '{command}' (or '{command}_c') for "
-                f"the input of actuator {aname!r} (it has {_listing(c_out)})"
-            )
-        connections += [[f"{aname}.{a_in[0]}", f"{cname}.{source}"],
-                        [f"{pname}.{command}", f"{aname}.{command}"]]
-        outlist.append(f"{aname}.{command}")
-        outputs.append(command)
-        systems = [plant, actuator, controller]
-    for y in c_out:
-        outlist.append(f"{cname}.{y}")
-        outputs.append(y if y not in outputs else f"{y}_c")
-
-    references = [u for u in c_in if u in REFERENCES]
-    free = [u for u in p_in if u != command]
-    inplist = ([f"{cname}.{references[0]}"] + [f"{pname}.{u}" for u in free]
-               + [f"{cname}.{u}" for u in references[1:]])
-    inputs = references[:1] + free + references[1:]
-    return LoopStructure(systems, connections, inplist, inputs, outlist, outputs,
-                         command, f"{cname}.{source}")
-
-
-def closed_loop(plant, controller, name="auv_loop", *, actuator=None):
-    """Join a plant, a heading controller and optionally an actuator with ``control.interconnect``.
-
-    Signals are matched by name: the controller reads the plant outputs it
-    has inputs for and the references (``psi_d``, ``r_d``, ``rdot_d``); its
-    output ``u`` or ``u_c`` drives the plant input ``u``, through `actuator`
-    if given; the plant's other inputs (the disturbance ``d``) become loop
-    inputs. Any controller that follows the rule works, python-control
-    systems written by hand included.
-
-    Parameters
-    ----------
-    plant : control.NonlinearIOSystem
-        A plant with the disturbance input ``d`` and the output ``psi``, such
-        as :func:`steering_plant` returns (inputs ``tau, d``, outputs
-        ``v, r, psi``).
-    controller : control.NonlinearIOSystem
-        A controller with the input ``psi_d``, measurements named like plant
-        outputs, and an output named like the plant's control input (``tau``)
-        or its command (``tau_c``), such as :func:`smc_controller` returns.
+    plant : control.NonlinearIOSystem or Block
+        The plant, such as :func:`steering_plant` (inputs ``tau, d``, outputs
+        ``v, r, psi``) or :func:`remus6dof_plant`.
+    controllers : control.NonlinearIOSystem, Block, or sequence of them
+        One controller, such as :func:`smc_controller`, or several: guidance
+        first, then the autopilots (heading, depth, speed), each driving the
+        plant inputs (or actuators) its outputs are named after.
     name : str, optional
         System name (default ``'auv_loop'``).
-    actuator : control.NonlinearIOSystem, optional
-        A system with one input (the command) and one output (the plant
-        input it drives), placed between controller and plant.
+    actuators : system, Block, or sequence of them, optional
+        Systems with one input (the command) and one output (the plant input
+        it drives), placed between the controllers and the plant, such as
+        :func:`rudder_actuator` or :func:`thrust_actuator`.
+    actuator : system or Block, optional
+        One actuator; the same as ``actuators=actuator`` (not both).
 
     Returns
     -------
     control.InterconnectedSystem
-        Inputs ``psi_d`` [rad] and the plant's undriven inputs (``d`` [N·m]),
-        then ``r_d``, ``rdot_d`` if the controller has them; outputs the
-        plant's outputs last first (``psi, r, v``), the actuator's output,
-        then the controller's outputs (``tau, s, e1``; one that clashes with
-        the actuator's output is renamed ``<name>_c``); states the plant's
-        first (``auv_v, auv_r, auv_psi``), then the actuator's, then the
-        controller's (``ismc_z``). Its parameters are the union of theirs.
-        When every part is built from a :class:`Block`, its attribute
-        ``block`` is the same loop composed with :func:`compose`, for the
-        batch engine.
+        Inputs: what nothing drives, the first controller's first such input
+        (``psi_d`` [rad]) first, then the plant's (``d`` [N·m]), the
+        actuators', the other controllers' (``r_d``, ``rdot_d``, ``z_d``,
+        ...), one input per name. Outputs: the plant's outputs last first
+        (``psi, r, v``), each actuator's output, then every controller's
+        outputs in order (``tau, s, e1``); a name already taken is renamed
+        ``<name>_c`` for a single controller (the command beside the
+        actuator's output), else ``<controller>_<name>``. States: the
+        plant's (``auv_v, auv_r, auv_psi``), the actuators', the
+        controllers' (``ismc_z``), in the order given. Parameters: the union
+        of theirs. When every part is a :class:`Block` or built from one, its
+        attribute ``block`` is the same loop composed with :func:`compose`,
+        for the batch engine; its attribute ``structure`` lists the
+        connections, and ``structure.commands`` which controller output
+        drives which plant input.
 
     Raises
     ------
     TypeError
-        If `plant`, `controller` or `actuator` is not a python-control IO
-        system, or `name` is not a str.
+        If a part is not a python-control IO system or a Block, or `name` is
+        not a str.
     ValueError
-        If a signal the loop needs is missing (the message names it), a
-        controller input is neither a plant output nor a reference, or two
-        parts share a name or a parameter name.
+        If two parts share a name or a parameter name, an actuator is not one
+        command to one plant input, a signal is driven twice, a controller or
+        a ``*_c`` command drives nothing, no controller drives the plant, or
+        the parts form an algebraic loop (the messages name the signal).
 
     See Also
     --------
@@ -244,19 +119,31 @@ def closed_loop(plant, controller, name="auv_loop", *, actuator=None):
     >>> loop = closed_loop(steering_plant(), smc_controller(), actuator=lag)
     >>> loop.nstates, loop.output_labels
     (4, ['psi', 'r', 'v', 'tau', 'tau_c', 's', 'e1'])
+
+    A guidance block in front of the heading controller: it turns a course
+    ``chi_d`` into the heading ``psi_d`` the SMC reads, so the loop's input is
+    ``chi_d``:
+
+    >>> from auv_control import Block
+    >>> guide = Block("guide", inputs=["chi_d"], outputs=["psi_d"],
+    ...               output=lambda t, x, u, p: [u[0]])
+    >>> closed_loop(steering_plant(), [guide, smc_controller()]).input_labels
+    ['chi_d', 'd', 'r_d', 'rdot_d']
     """
-    for argument, system in (("plant", plant), ("controller", controller),
-                             ("actuator", actuator)):
-        if system is None and argument == "actuator":
-            continue
-        if not isinstance(system, ct.InputOutputSystem):
-            raise TypeError(
-                f"{argument} must be a python-control IO system, got {type(system).__name__}"
-            )
+    if actuator is not None and actuators is not None:
+        raise ValueError("give actuators or actuator, not both")
+    if not isinstance(plant, (ct.InputOutputSystem, Block)):
+        raise TypeError(
+            f"plant must be a python-control IO system or a Block, got {type(plant).__name__}"
+        )
+    controllers = as_parts(controllers, "controllers", required=True)
+    actuators = (as_parts(actuator, "actuator") if actuator is not None
+                 else as_parts(actuators, "actuators"))
     check_name("name", name)
-    structure = loop_structure(plant, controller, actuator)
+    structure = loop_structure(plant, controllers, actuators)
+    systems = [s.nlsys() if isinstance(s, Block) else s for s in structure.systems]
     loop = ct.interconnect(
-        structure.systems,
+        systems,
         connections=structure.connections,
         inplist=structure.inplist,
         inputs=structure.inputs,
@@ -264,6 +151,7 @@ def closed_loop(plant, controller, name="auv_loop", *, actuator=None):
         outputs=structure.outputs,
         name=name,
     )
+    loop.structure = structure
     try:
         blocks = [block_of(s) for s in structure.systems]
     except TypeError:
