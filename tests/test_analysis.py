@@ -652,7 +652,7 @@ L_TAU = loop_transfer(steering_plant(), smc_controller())
      ValueError, "must be continuous-time"),
     (lambda: linearize(LOOP, name=5), TypeError, "name must be a non-empty str"),
     (lambda: loop_transfer(steering_plant(), smc_controller(), at="rudder"), ValueError,
-     "at must be one of 'tau', 'psi'"),
+     "at must be one of 'tau', 'v', 'r', 'psi', got 'rudder'"),
     (lambda: loop_transfer(steering_plant(), smc_controller(), at="ta"), ValueError,
      "did you mean 'tau'"),
     (lambda: loop_transfer("plant", smc_controller()), TypeError, "plant must be a python"),

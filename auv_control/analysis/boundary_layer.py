@@ -11,7 +11,7 @@ from ..blocks.loop import closed_loop
 from ..controllers.sliding_mode import smc_controller
 from ..vehicles.parameters import SteeringParameters
 from ..vehicles.plant import steering_plant
-from .loops import BREAK_POINTS, loop_transfer
+from .loops import loop_transfer
 from .operating import linearize
 from .stability import margins
 
@@ -115,7 +115,7 @@ def boundary_layer_study(
     eps_values = _positive_values("eps_values", eps_values)
     beta_values = _positive_values("beta_values", beta_values)
     a1_values = _positive_values("a1_values", a1_values)
-    check_choice("at", at, BREAK_POINTS)
+    check_choice("at", at, ("tau", "psi"))  # the moment or the heading measurement
     if params is None:
         params = SteeringParameters.paper()
     plant = steering_plant(params)  # raises TypeError for a wrong params

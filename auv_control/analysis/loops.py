@@ -26,83 +26,106 @@ Broken at the heading measurement instead, the loop is
 """
 
 import control as ct
+import numpy as np
 
 from .._validation import check_choice
-from ..blocks.loop import closed_loop, loop_structure
+from ..blocks.loop import closed_loop
+from ..blocks.protocol import Block
 from ..simulation.response import _check_params
-from .operating import _check_system, linearize, operating_point
+from .operating import _check_system, linearize
+from .operating import operating_point as operating_point_of
 
 __all__ = ["loop_transfer", "sensitivity", "complementary_sensitivity", "disturbance_response"]
 
 
-#: Where the loop may be broken: the plant input (yaw moment) or the heading
-#: measurement, for the paper's plant; any plant may also be broken at its
-#: control input (``'delta'`` for a finned plant).
-BREAK_POINTS = ("tau", "psi")
-
-
-def _open_loop(structure, dest, source, label):
-    """The loop of `structure` with the connection into `dest` opened."""
-    connections = [c for c in structure.connections if c[0] != dest]
+def _open_loop(structure, destinations, source, label):
+    """The loop of `structure` with the connections into `destinations` opened."""
+    connections = [c for c in structure.connections if c[0] not in destinations]
     used = {c[1] for c in connections} | {source}
+    systems = [s.nlsys() if isinstance(s, Block) else s for s in structure.systems]
     ignore = []
-    for system in structure.systems:
+    for system in systems:
         ignore += [f"{system.name}.{y}" for y in system.output_labels
                    if f"{system.name}.{y}" not in used]
     return ct.interconnect(
-        structure.systems, connections=connections,
-        inplist=[dest] + structure.inplist, inputs=[f"{label}_in"] + structure.inputs,
+        systems, connections=connections,
+        inplist=[destinations] + structure.inplist, inputs=[f"{label}_in"] + structure.inputs,
         outlist=[source], outputs=[f"{label}_out"],
         ignore_outputs=ignore, name=f"open_at_{label}",
     )
 
 
+def break_points(structure):
+    """Where a loop may be broken: its commands, then its measurements.
+
+    Returns ``{signal: (destinations, source)}``: for a plant input that a
+    controller drives, the connection into the plant (or into its actuator's
+    command); for a plant output that controllers read, the connections into
+    every controller that reads it.
+    """
+    points = {}
+    for u, source, actuated in structure.commands:
+        points[u] = ([actuated or f"{structure.plant}.{u}"], source)
+    for destination, source in structure.connections:
+        system, signal = source.split(".", 1)
+        if system == structure.plant and destination.split(".", 1)[0] in structure.controllers:
+            points.setdefault(signal, ([], source))[0].append(destination)
+    return points
+
+
 def _break_point(structure, at):
-    """(destination, source, label) of the connection broken at `at`."""
-    plant, controller = structure.systems[0], structure.systems[-1]
-    command = structure.command
-    if at is None:
-        at = command
-    check_choice("at", at, (command, "psi"))
-    if at == command:
-        if len(structure.systems) == 3:  # break at the actuator's input: the command
-            actuator = structure.systems[1]
-            return f"{actuator.name}.{actuator.input_labels[0]}", structure.command_source, at
-        return f"{plant.name}.{command}", structure.command_source, at
-    return f"{controller.name}.psi", f"{plant.name}.psi", at
+    """(destinations, source, label) of the connections broken at `at`."""
+    points = break_points(structure)
+    at = structure.command if at is None else at
+    check_choice("at", at, tuple(points))
+    destinations, source = points[at]
+    return destinations, source, at
 
 
 def loop_transfer(plant, controller, psi_d=0.0, at=None, params=None, *, d=0.0,
-                  actuator=None):
-    """Loop transfer function L(s) of the heading loop, broken at one signal.
+                  actuator=None, operating_point=None):
+    """Loop transfer function L(s) of a loop, broken at one signal, the others closed.
 
-    The plant and controller are interconnected with the chosen connection
-    opened, linearised at the closed loop's operating point and negated, so
-    that the loop is ``L`` under unity *negative* feedback and the usual
-    margins apply: ``L = -(controller ∘ plant)`` at the plant input.
+    The plant, its actuators and controllers are joined by the rule of
+    :func:`closed_loop` with the chosen connection opened, linearised at the
+    closed loop's operating point and negated, so that the loop is ``L``
+    under unity *negative* feedback and the usual margins apply:
+    ``L = -(controller ∘ plant)`` at the plant input. For a loop with several
+    commands (rudder, stern plane, thrust) this is the loop-at-a-time
+    transfer at one of them: the others stay closed (:func:`loop_margins`
+    takes every command in turn).
 
     Parameters
     ----------
-    plant : control.NonlinearIOSystem
+    plant : control.NonlinearIOSystem or Block
         A plant as :func:`closed_loop` takes it, such as :func:`steering_plant`.
-    controller : control.NonlinearIOSystem
-        Any controller that :func:`closed_loop` accepts: :func:`smc_controller`,
-        :func:`ismc_controller` (any law, with or without feedforward inputs),
-        or a python-control system of your own.
+    controller : system, Block or sequence of them
+        The controllers, as :func:`closed_loop` takes them:
+        :func:`smc_controller`, :func:`ismc_controller` (any law, with or
+        without feedforward inputs), a python-control system of your own, or
+        several (guidance first).
     psi_d : float, optional
-        Desired heading [rad] of the operating point; default 0.
+        Desired heading [rad] of the operating point; default 0 (not used
+        with `operating_point`).
     at : str, optional
-        Where to break the loop: the plant's control input (the default;
-        ``'tau'``, the yaw moment [N·m], for :func:`steering_plant`), or
-        ``'psi'``, the heading measurement [rad], with the controller's other
-        feedback kept closed. With an `actuator`, the control input is broken
-        at the actuator's input: the command.
+        Where to break the loop: a plant input that a controller drives (the
+        default is the first, ``'tau'``, the yaw moment [N·m], for
+        :func:`steering_plant`; ``'delta_s'`` for the stern plane of
+        :func:`remus6dof_plant`), or a plant output the controllers read, such
+        as ``'psi'``, the heading measurement [rad]. A command behind an
+        actuator is broken at the actuator's input.
     params : dict, optional
         Parameter values by name (plant coefficients, gains).
     d : float, optional
-        Constant disturbance yaw moment [N·m] of the operating point; default 0.
-    actuator : control.NonlinearIOSystem, optional
-        An actuator between controller and plant, as for :func:`closed_loop`.
+        Constant disturbance yaw moment [N·m] of the operating point; default
+        0 (not used with `operating_point`).
+    actuator : system, Block or sequence of them, optional
+        The actuators between controllers and plant, as for :func:`closed_loop`.
+    operating_point : object with ``states`` and ``inputs``, optional
+        The closed loop's operating point (states and loop inputs, in the
+        order of ``closed_loop(plant, controller, actuator=actuator)``), such
+        as :func:`trim_start` returns for the 6-DOF loop; default the
+        equilibrium :func:`operating_point` finds at `psi_d` and `d`.
 
     Returns
     -------
@@ -116,11 +139,12 @@ def loop_transfer(plant, controller, psi_d=0.0, at=None, params=None, *, d=0.0,
     Raises
     ------
     TypeError
-        If `plant` or `controller` is not an IO system, or an argument has the
-        wrong type.
+        If `plant` or `controller` is not an IO system or a Block, or an
+        argument has the wrong type.
     ValueError
-        If `at` is neither the plant's control input nor ``'psi'``, a signal
-        is missing, `params` is invalid.
+        If `at` is neither a command of the loop nor a measurement (the
+        message lists both), a signal is missing, `params` is invalid, or
+        `operating_point` does not fit the loop.
     OperatingPointError
         If the closed loop has no operating point there.
 
@@ -135,16 +159,20 @@ def loop_transfer(plant, controller, psi_d=0.0, at=None, params=None, *, d=0.0,
     -0.023781
     """
     loop = closed_loop(plant, controller, actuator=actuator)  # checks the systems, signals
-    structure = loop_structure(plant, controller, actuator)
-    dest, source, label = _break_point(structure, at)
-    op = operating_point(loop, psi_d, d, params=params)
-    opened = _open_loop(structure, dest, source, label)
+    structure = loop.structure
+    destinations, source, label = _break_point(structure, at)
+    if operating_point is None:
+        op = operating_point_of(loop, psi_d, d, params=params)
+        states, inputs, outputs = op.states, op.inputs, op.outputs
+    else:
+        states, inputs = _given_point(loop, operating_point)
+        outputs = loop.output(0.0, states, inputs, params=_check_params(loop, params))
+    opened = _open_loop(structure, destinations, source, label)
 
-    given = dict(zip(loop.input_labels, op.inputs, strict=True))
-    loop_output = structure.outputs[structure.outlist.index(source)]
-    given[f"{label}_in"] = op.outputs[list(loop.output_labels).index(loop_output)]
-    inputs = [given[u] for u in opened.input_labels]
-    lin = ct.linearize(opened, op.states, inputs, params=_check_params(loop, params),
+    given = dict(zip(loop.input_labels, inputs, strict=True))
+    given[f"{label}_in"] = outputs[list(loop.output_labels).index(structure.output_of(source))]
+    values = [given[u] for u in opened.input_labels]
+    lin = ct.linearize(opened, states, values, params=_check_params(loop, params),
                        copy_names=True)
     channel = lin[f"{label}_out", f"{label}_in"]
     return ct.ss(
@@ -152,6 +180,25 @@ def loop_transfer(plant, controller, psi_d=0.0, at=None, params=None, *, d=0.0,
         inputs=[f"{label}_in"], outputs=[f"{label}_out"], states=lin.state_labels,
         name=f"L_{label}",
     )
+
+
+def _given_point(loop, point):
+    """(states, inputs) of a given operating point, checked against `loop`."""
+    try:
+        states = np.asarray(point.states, dtype=float).reshape(-1)
+        inputs = np.asarray(point.inputs, dtype=float).reshape(-1)
+    except (AttributeError, TypeError, ValueError):
+        raise TypeError(
+            "operating_point must have arrays 'states' and 'inputs' (control.OperatingPoint, "
+            f"trim_start's result), got {type(point).__name__}"
+        ) from None
+    if states.size != loop.nstates or inputs.size != loop.ninputs:
+        raise ValueError(
+            f"operating_point has {states.size} states and {inputs.size} inputs; the loop has "
+            f"{loop.nstates} states ({', '.join(loop.state_labels)}) and {loop.ninputs} inputs "
+            f"({', '.join(loop.input_labels)})"
+        )
+    return states, inputs
 
 
 def _check_siso(name, system):

@@ -5,9 +5,10 @@ import dataclasses
 import control as ct
 import numpy as np
 
-from .loops import _check_siso
+from ..blocks.loop import closed_loop
+from .loops import _check_siso, loop_transfer
 
-__all__ = ["Margins", "margins", "nyquist_contour"]
+__all__ = ["Margins", "margins", "nyquist_contour", "loop_margins"]
 
 
 #: Phase crossovers with a larger gain margin (|L| below 1e-9) are rounding
@@ -390,3 +391,60 @@ def margins(L):
         peak_complementary=float(peak_t), peak_complementary_frequency=float(where_t),
         closed_loop_stable=bool(stable), open_loop_unstable_poles=P, encirclements=count,
     )
+
+
+def loop_margins(plant, controller, *, actuator=None, at=None, params=None, psi_d=0.0, d=0.0,
+                 operating_point=None):
+    """Loop-at-a-time margins of a loop with several commands: one :class:`Margins` per command.
+
+    Each command (rudder, stern plane, thrust, ...) in turn is broken with
+    :func:`loop_transfer` while every other loop stays closed, and
+    :func:`margins` is computed on that SISO loop. Loop-at-a-time margins
+    say how much gain or phase each channel alone can lose; they do not
+    bound simultaneous perturbations of several channels (a multivariable
+    disk margin would).
+
+    Parameters
+    ----------
+    plant : control.NonlinearIOSystem or Block
+        The plant, as :func:`closed_loop` takes it.
+    controller : system, Block or sequence of them
+        The controllers, as :func:`closed_loop` takes them.
+    actuator : system, Block or sequence of them, optional
+        The actuators, as :func:`closed_loop` takes them.
+    at : sequence of str, optional
+        The signals to break, each as `at` of :func:`loop_transfer`; default
+        every plant input a controller drives, in the plant's input order.
+    params : dict, optional
+        Parameter values by name.
+    psi_d, d : float, optional
+        Heading [rad] and disturbance [N·m] of the operating point found by
+        :func:`operating_point` (default 0); not used with `operating_point`.
+    operating_point : object with ``states`` and ``inputs``, optional
+        The closed loop's operating point, such as :func:`trim_start` returns.
+
+    Returns
+    -------
+    dict of str to Margins
+        By the signal broken.
+
+    Raises
+    ------
+    TypeError, ValueError, OperatingPointError
+        As :func:`loop_transfer`.
+
+    Examples
+    --------
+    >>> from auv_control import loop_margins, smc_controller, steering_plant
+    >>> m = loop_margins(steering_plant(), smc_controller())
+    >>> list(m), round(m["tau"].phase_margin, 1)
+    (['tau'], 103.7)
+    """
+    if at is None:
+        structure = closed_loop(plant, controller, actuator=actuator).structure
+        at = [u for u, _, _ in structure.commands]
+    elif isinstance(at, str):
+        at = [at]
+    return {signal: margins(loop_transfer(plant, controller, psi_d, signal, params, d=d,
+                                          actuator=actuator, operating_point=operating_point))
+            for signal in at}
