@@ -68,9 +68,10 @@ def closed_loop(plant, controllers, name="auv_loop", *, actuators=None, actuator
         actuators', the other controllers' (``r_d``, ``rdot_d``, ``z_d``,
         ...), one input per name. Outputs: the plant's outputs last first
         (``psi, r, v``), each actuator's output, then every controller's
-        outputs in order (``tau, s, e1``); a name already taken is renamed
-        ``<name>_c`` for a single controller (the command beside the
-        actuator's output), else ``<controller>_<name>``. States: the
+        outputs in order (``tau, s, e1``); a controller output named like a
+        plant or actuator output is renamed ``<name>_c`` (the command beside
+        the actuator's output), one named like an earlier controller's
+        output ``<controller>_<name>``. States: the
         plant's (``auv_v, auv_r, auv_psi``), the actuators', the
         controllers' (``ismc_z``), in the order given. Parameters: the union
         of theirs. When every part is a :class:`Block` or built from one, its

@@ -202,12 +202,10 @@ def loop_structure(plant, controllers, actuators=None):
     # Controller inputs not fed by another controller: measurements, or loop inputs.
     a_outputs = {u: aname for u, (aname, _) in actuated.items()}
     for cname, c_in, _, _ in names:
-        for u in c_in:
-            if f"{cname}.{u}" in sources:
-                continue
+        for u in c_in:  # (also when a controller drives it: then it is driven twice)
             if u in p_out:
                 drive(f"{cname}.{u}", f"{pname}.{u}")
-            elif u in a_outputs:
+            elif u in a_outputs and f"{cname}.{u}" not in sources:
                 drive(f"{cname}.{u}", f"{a_outputs[u]}.{u}")
     for destination, found in sources.items():
         if len(found) > 1:
@@ -270,12 +268,13 @@ def loop_structure(plant, controllers, actuators=None):
         aname, _, a_out, _ = _names(actuator)
         outlist.append(f"{aname}.{a_out[0]}")
         outputs.append(a_out[0] if a_out[0] not in outputs else f"{aname}_{a_out[0]}")
+    physical = set(outputs)
     for cname, _, c_out, _ in names:
         for y in c_out:
             outlist.append(f"{cname}.{y}")
             if y not in outputs:
                 outputs.append(y)
-            elif len(names) == 1 and f"{y}_c" not in outputs:
+            elif y in physical and f"{y}_c" not in outputs:  # the command beside the fin
                 outputs.append(f"{y}_c")
             else:
                 outputs.append(f"{cname}_{y}")
