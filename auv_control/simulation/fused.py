@@ -70,14 +70,19 @@ def fused_rhs(block, ufun, params):
     """``f(t, x)`` for ``solve_ivp``: `block`'s update on the 1-D state, inputs from `ufun`.
 
     The update gets the state as ``solve_ivp`` hands it (a 1-D array, as the
-    block protocol says for one run) and the inputs as a tuple of floats; a
+    block protocol says for one run) and the inputs as a tuple of floats,
+    after the block's range check (``block.check``), if it has one; a
     float array of the right shape goes back to the solver as it is, anything
     else (a list of numbers) is converted once.
     """
     update, shape = block.update, (len(block.states),)
+    check = getattr(block, "check", None)  # the model's range checks, not traced
 
     def rhs(t, x):
-        dx = update(t, x, ufun(t), params)
+        u = ufun(t)
+        if check is not None:
+            check(t, x, u, params)
+        dx = update(t, x, u, params)
         if type(dx) is not np.ndarray or dx.dtype != np.float64:
             dx = np.array(dx, dtype=float)
         return dx if dx.shape == shape else dx.reshape(-1)
