@@ -2,14 +2,14 @@
 
 import dataclasses
 
-from .._validation import check_names, check_real
+from ._parameter_base import Coefficients, check_inertias
 from .dynamics import sway_inertia, yaw_inertia
 
 __all__ = ["SteeringParameters"]
 
 
 @dataclasses.dataclass(frozen=True)
-class SteeringParameters:
+class SteeringParameters(Coefficients):
     r"""Coefficients of the decoupled steering model, eq. (5) of the paper.
 
     An immutable, validated set of the eleven numbers the steering-plane
@@ -86,42 +86,10 @@ class SteeringParameters:
     N_r: float
     u0: float
 
-    def __post_init__(self):
-        for field in dataclasses.fields(self):
-            value = check_real(field.name, getattr(self, field.name))
-            object.__setattr__(self, field.name, value)
-        if self.m <= 0:
-            raise ValueError(f"m must be > 0 kg, got {self.m!r}")
-        if self.I_z <= 0:
-            raise ValueError(f"I_z must be > 0 kg·m², got {self.I_z!r}")
-        m_v, m_r = sway_inertia(self.__dict__), yaw_inertia(self.__dict__)
-        if m_v <= 0:
-            raise ValueError(
-                f"Y_vdot = {self.Y_vdot!r} makes the sway inertia m - Y_vdot = {m_v!r} "
-                f"non-positive; need Y_vdot < m = {self.m!r}"
-            )
-        if m_r <= 0:
-            raise ValueError(
-                f"N_rdot = {self.N_rdot!r} makes the yaw inertia I_z - N_rdot = {m_r!r} "
-                f"non-positive; need N_rdot < I_z = {self.I_z!r}"
-            )
+    _POSITIVE = {"m": "kg", "I_z": "kg·m²"}
 
-    @classmethod
-    def fields(cls):
-        """Names of the coefficients, in the order of the constructor.
-
-        Returns
-        -------
-        tuple of str
-            ``('m', 'I_z', 'X_udot', 'Y_vdot', 'Y_rdot', 'N_rdot', 'Y_v', 'Y_r',
-            'N_v', 'N_r', 'u0')``.
-
-        Examples
-        --------
-        >>> SteeringParameters.fields()[:3]
-        ('m', 'I_z', 'X_udot')
-        """
-        return tuple(field.name for field in dataclasses.fields(cls))
+    def _check(self):
+        check_inertias(self, sway_inertia(self.__dict__), yaw_inertia(self.__dict__))
 
     @classmethod
     def paper(cls):
@@ -154,32 +122,6 @@ class SteeringParameters:
             N_r=-94.0,  # not in Table II: REMUS N_r|r| (Prestero 2001)
             u0=10.0,
         )
-
-    def replace(self, **values):
-        """Return a copy with some coefficients set to new values.
-
-        Parameters
-        ----------
-        **values : float
-            New values by field name, in the units of the field.
-
-        Returns
-        -------
-        SteeringParameters
-            The validated copy; this object is unchanged.
-
-        Raises
-        ------
-        ValueError
-            If a name is not a field, or a new value is invalid.
-
-        Examples
-        --------
-        >>> SteeringParameters.paper().replace(N_r=-10.0).N_r
-        -10.0
-        """
-        check_names("replace()", values, self.fields())
-        return dataclasses.replace(self, **values)
 
     def perturbed(self, factor=None, /, **factors):
         """Return a copy with coefficients multiplied by factors.
@@ -220,72 +162,7 @@ class SteeringParameters:
         >>> p.perturbed(0.8, m=1.0).m, p.perturbed(0.8).m
         (40.0, 32.0)
         """
-        return scaled_copy(self, factor, factors, [f for f in self.fields() if f != "u0"])
-
-    def as_dict(self):
-        """Return the coefficients as a new ``dict`` of floats, by field name.
-
-        Returns
-        -------
-        dict
-            ``{'m': 40.0, 'I_z': 3.45, ...}``, the form python-control takes as
-            system parameters.
-
-        Examples
-        --------
-        >>> SteeringParameters.paper().as_dict()["u0"]
-        10.0
-        """
-        return dataclasses.asdict(self)
-
-    @classmethod
-    def from_mapping(cls, values):
-        """Build from a mapping that holds (at least) every field.
-
-        Parameters
-        ----------
-        values : Mapping
-            Values by field name; other keys (a controller's gains, say) are
-            ignored, so a python-control parameter dict can be passed.
-
-        Returns
-        -------
-        SteeringParameters
-
-        Raises
-        ------
-        ValueError
-            If a field is missing or invalid.
-
-        Examples
-        --------
-        >>> d = SteeringParameters.paper().as_dict() | {"beta": 20.0}
-        >>> SteeringParameters.from_mapping(d) == SteeringParameters.paper()
-        True
-        """
-        missing = [name for name in cls.fields() if name not in values]
-        if missing:
-            raise ValueError(f"values lacks the coefficient(s) {', '.join(missing)}")
-        return cls(**{name: values[name] for name in cls.fields()})
-
-
-def scaled_copy(params, factor, factors, common):
-    """A copy of the dataclass `params` with fields multiplied by factors (checked).
-
-    `factor` (> 0, or None) scales the fields named in `common`; `factors`
-    maps field names to their own factors (> 0), which replace it. The
-    ``perturbed()`` of every coefficient set calls this.
-    """
-    fields = params.fields()
-    check_names("perturbed()", factors, fields)
-    scale = dict.fromkeys(fields, 1.0)
-    if factor is not None:
-        scale.update(dict.fromkeys(common, check_real("factor", factor, positive=True)))
-    for name, value in factors.items():
-        scale[name] = check_real(f"factor for {name}", value, positive=True)
-    return dataclasses.replace(
-        params, **{name: getattr(params, name) * scale[name] for name in fields}
-    )
+        return self._scaled(factor, factors, fixed=("u0",))
 
 
 def check_parameters(name, value):

@@ -49,7 +49,7 @@ import math
 
 import numpy as np
 
-from .._validation import check_names, check_real
+from ._parameter_base import Coefficients, check_preset
 
 __all__ = ["Remus6DOFParameters", "remus6dof_mass_matrix"]
 
@@ -149,7 +149,7 @@ def _field_doc():
 
 
 @dataclasses.dataclass(frozen=True)
-class Remus6DOFParameters:
+class Remus6DOFParameters(Coefficients):
     m: float
     g: float
     B: float
@@ -210,13 +210,12 @@ class Remus6DOFParameters:
     K_prop: float
     delta_max: float
 
-    def __post_init__(self):
-        for field in dataclasses.fields(self):
-            object.__setattr__(self, field.name, check_real(field.name, getattr(self, field.name)))
-        for name in ("m", "g", "B", "I_xx", "I_yy", "I_zz", "X_prop", "delta_max"):
-            if not getattr(self, name) > 0:
-                value = getattr(self, name)
-                raise ValueError(f"{name} must be > 0 {FIELDS[name][1]}, got {value!r}")
+    _POSITIVE = {
+        name: FIELDS[name][1]
+        for name in ("m", "g", "B", "I_xx", "I_yy", "I_zz", "X_prop", "delta_max")
+    }
+
+    def _check(self):
         if self.delta_max >= math.pi / 2:
             raise ValueError(f"delta_max must be < pi/2 rad, got {self.delta_max!r}")
         if self.X_uu >= 0:
@@ -230,22 +229,6 @@ class Remus6DOFParameters:
                 "the mass matrix M_RB + M_A is not positive definite (smallest eigenvalue "
                 f"{eig.min():.4g}); check the mass, inertias and added-mass coefficients"
             )
-
-    @classmethod
-    def fields(cls):
-        """Names of the coefficients, in the order of the constructor.
-
-        Returns
-        -------
-        tuple of str
-
-        Examples
-        --------
-        >>> from auv_control import Remus6DOFParameters
-        >>> Remus6DOFParameters.fields()[:3]
-        ('m', 'g', 'B')
-        """
-        return tuple(field.name for field in dataclasses.fields(cls))
 
     @classmethod
     def units(cls):
@@ -311,12 +294,7 @@ class Remus6DOFParameters:
         >>> round(q.N_uv, 2), round(q.M_uw, 2)  # -24.0 - (-35.5 + 0.93), 24.0 - 34.57
         (10.57, -10.57)
         """
-        if not isinstance(munk, bool):
-            raise TypeError(f"munk must be True or False, got {munk!r}")
-        if cross_flow not in ("table", "symmetric"):
-            raise ValueError(
-                f"cross_flow must be 'table' or 'symmetric', got {cross_flow!r}"
-            )
+        check_preset(munk, cross_flow)
         values = {name: value for name, (value, _, _) in FIELDS.items()}
         if cross_flow == "symmetric":
             values["Y_vv"], values["M_qq"] = values["Z_ww"], values["N_rr"]
@@ -345,50 +323,6 @@ class Remus6DOFParameters:
         [('Y_vv', 'Z_ww'), ('N_rr', 'M_qq')]
         """
         return MIRROR
-
-    def replace(self, **values):
-        """Return a copy with some coefficients set to new values.
-
-        Parameters
-        ----------
-        **values : float
-            New values by field name, in the field's unit.
-
-        Returns
-        -------
-        Remus6DOFParameters
-            The validated copy; this object is unchanged.
-
-        Raises
-        ------
-        ValueError
-            If a name is not a field (the message suggests the closest), or a
-            new value is invalid.
-
-        Examples
-        --------
-        >>> from auv_control import Remus6DOFParameters
-        >>> Remus6DOFParameters.prestero().replace(Y_vv=-131.0).Y_vv
-        -131.0
-        """
-        check_names("replace()", values, self.fields())
-        return dataclasses.replace(self, **values)
-
-    def as_dict(self):
-        """Return the coefficients as a new ``dict`` of floats, by field name.
-
-        Returns
-        -------
-        dict
-            The form python-control takes as system parameters.
-
-        Examples
-        --------
-        >>> from auv_control import Remus6DOFParameters
-        >>> Remus6DOFParameters.prestero().as_dict()["X_prop"]
-        3.86
-        """
-        return dataclasses.asdict(self)
 
 
 #: The coefficients the mass matrix reads, in a fixed order.

@@ -13,8 +13,7 @@ Prestero's *combined* coefficients: each already holds its added-mass
 
 import dataclasses
 
-from .._validation import check_names, check_real
-from .parameters import scaled_copy
+from ._parameter_base import Coefficients, check_inertias, check_preset
 
 __all__ = ["RemusParameters"]
 
@@ -64,7 +63,7 @@ def mass_matrix(p):
 
 
 @dataclasses.dataclass(frozen=True)
-class RemusParameters:
+class RemusParameters(Coefficients):
     r"""Prestero's combined steering-plane coefficients of the REMUS 100.
 
     An immutable, validated set of the eighteen numbers of the steering
@@ -173,48 +172,17 @@ class RemusParameters:
     Y_uudr: float
     N_uudr: float
 
-    def __post_init__(self):
-        for field in dataclasses.fields(self):
-            value = check_real(field.name, getattr(self, field.name))
-            object.__setattr__(self, field.name, value)
-        if self.m <= 0:
-            raise ValueError(f"m must be > 0 kg, got {self.m!r}")
-        if self.I_z <= 0:
-            raise ValueError(f"I_z must be > 0 kg·m², got {self.I_z!r}")
+    _POSITIVE = {name: FIELDS[name][0] for name in ("m", "I_z")}
+
+    def _check(self):
         m11, m12, m21, m22 = mass_matrix(self.__dict__)
-        if m11 <= 0:
-            raise ValueError(
-                f"Y_vdot = {self.Y_vdot!r} makes the sway inertia m - Y_vdot = {m11!r} "
-                f"non-positive; need Y_vdot < m = {self.m!r}"
-            )
-        if m22 <= 0:
-            raise ValueError(
-                f"N_rdot = {self.N_rdot!r} makes the yaw inertia I_z - N_rdot = {m22!r} "
-                f"non-positive; need N_rdot < I_z = {self.I_z!r}"
-            )
+        check_inertias(self, m11, m22)
         det = m11 * m22 - m12 * m21
         if det <= 0:
             raise ValueError(
                 f"the mass matrix [[{m11!r}, {m12!r}], [{m21!r}, {m22!r}]] has determinant "
                 f"{det!r} <= 0; the coupling terms x_g, Y_rdot, N_vdot are too large"
             )
-
-    @classmethod
-    def fields(cls):
-        """Names of the coefficients, in the order of the constructor.
-
-        Returns
-        -------
-        tuple of str
-            ``('m', 'I_z', 'x_g', 'X_udot', ..., 'Y_uudr', 'N_uudr')``.
-
-        Examples
-        --------
-        >>> from auv_control import RemusParameters
-        >>> RemusParameters.fields()[:4]
-        ('m', 'I_z', 'x_g', 'X_udot')
-        """
-        return tuple(field.name for field in dataclasses.fields(cls))
 
     @classmethod
     def units(cls):
@@ -278,43 +246,13 @@ class RemusParameters:
         >>> RemusParameters.prestero().N_uv, round(RemusParameters.prestero(munk=False).N_uv, 2)
         (-24.0, 10.57)
         """
-        if not isinstance(munk, bool):
-            raise TypeError(f"munk must be True or False, got {munk!r}")
-        if cross_flow not in ("table", "symmetric"):
-            raise ValueError(f"cross_flow must be 'table' or 'symmetric', got {cross_flow!r}")
+        check_preset(munk, cross_flow)
         values = dict(PRESTERO)
         if cross_flow == "symmetric":
             values["Y_vv"] = SYMMETRIC_Y_VV
         if not munk:
             values["N_uv"] -= values["Y_vdot"] - values["X_udot"]
         return cls(**values)
-
-    def replace(self, **values):
-        """Return a copy with some coefficients set to new values.
-
-        Parameters
-        ----------
-        **values : float
-            New values by field name, in the units of the field.
-
-        Returns
-        -------
-        RemusParameters
-            The validated copy; this object is unchanged.
-
-        Raises
-        ------
-        ValueError
-            If a name is not a field, or a new value is invalid.
-
-        Examples
-        --------
-        >>> from auv_control import RemusParameters
-        >>> RemusParameters.prestero().replace(Y_vv=-131.0).Y_vv
-        -131.0
-        """
-        check_names("replace()", values, self.fields())
-        return dataclasses.replace(self, **values)
 
     def perturbed(self, factor=None, /, **factors):
         """Return a copy with coefficients multiplied by factors.
@@ -348,24 +286,7 @@ class RemusParameters:
         >>> p.perturbed(N_uudr=0.5).N_uudr
         -3.075
         """
-        return scaled_copy(self, factor, factors, self.fields())
-
-    def as_dict(self):
-        """Return the coefficients as a new ``dict`` of floats, by field name.
-
-        Returns
-        -------
-        dict
-            ``{'m': 30.48, 'I_z': 3.45, ...}``, the form python-control takes
-            as system parameters.
-
-        Examples
-        --------
-        >>> from auv_control import RemusParameters
-        >>> RemusParameters.prestero().as_dict()["N_rr"]
-        -94.0
-        """
-        return dataclasses.asdict(self)
+        return self._scaled(factor, factors)
 
 
 def check_remus(name, value):
