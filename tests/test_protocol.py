@@ -233,6 +233,10 @@ def _static(name="c", inputs=("e",), outputs=("u",), **kwargs):
          ValueError, "blocks 'a' and 'b' both have the parameter 'k'"),
         (lambda: compose([_static("a"), _static("a")]), ValueError, "repeats the name"),
         (lambda: compose([_static("a")], outlist=["a.z"]), ValueError, "has no output 'z'"),
+        (lambda: _static(check=lambda *a: None), ValueError,
+         "block 'c' has a check but no states; a check runs with the update"),
+        (lambda: Block("b", ["u"], ["x"], states=["x"], update=lambda *a: [0.0], check=1),
+         TypeError, "check must be a callable f\\(t, x, u, params\\), got 1"),
     ],
 )
 def test_protocol_rejections(build, error, match):
@@ -277,3 +281,85 @@ def test_monte_carlo_takes_plant_and_controller_blocks():
     assert mc.summary["fraction_converged"] == 1.0
     # The peak moment is the PD's at t = 0: kp |e1(0)| = 120 N m, the same in every corner.
     np.testing.assert_allclose(mc.metrics["peak_moment"], 120.0, rtol=1e-9)
+
+
+# --------------------------------------------------------------------------
+# Range checks beside the equations: Block.check
+# --------------------------------------------------------------------------
+
+
+def _tank_update(t, x, u, p):
+    # a tank level h' = (q_in - h) / T: pure equations
+    return [(u[0] - x[0]) / p["T_tank"]]
+
+
+def _tank_check(t, x, u, p):
+    # the level must stay non-negative; the inflow must be below q_max
+    level = np.asarray(x[0])
+    if np.any(level < 0.0):
+        raise ac.ModelRangeError(f"level h = {float(np.min(level)):g} m is negative", t,
+                                 {"h": float(np.min(level))})
+    if np.any(np.asarray(u[0]) > p["q_max"]):
+        raise ValueError(f"input 'q_in' = {float(np.max(u[0])):g} is above q_max")
+
+
+def tank():
+    return Block("tank", inputs=["q_in"], outputs=["h"], states=["h"], update=_tank_update,
+                 check=_tank_check, params={"T_tank": 2.0, "q_max": 1.0})
+
+
+def _double_output(t, x, u, p):
+    return [2.0 * u[0]]
+
+
+def test_nlsys_and_batch_derivatives_call_the_check_before_the_update():
+    block = tank()
+    # in range: the update's value, (q_in - h) / T = (0.5 - 1) / 2
+    assert block.nlsys().dynamics(0.0, [1.0], [0.5]) == pytest.approx([-0.25], rel=1e-15)
+    with pytest.raises(ac.ModelRangeError, match=r"level h = -1 m is negative \(at t = 3 s\)"):
+        block.nlsys().dynamics(3.0, [-1.0], [0.5])
+    with pytest.raises(ValueError, match="input 'q_in' = 2 is above q_max"):
+        ct.input_output_response(block.nlsys(), [0.0, 1.0], 2.0, [0.5])
+    # the equations alone do not check: h = -1 gives (0.5 + 1) / 2
+    assert block.update(0.0, [-1.0], [0.5], dict(block.params)) == [0.75]
+    rhs = batch_derivatives(block, 3, lambda t: [np.array([0.0, 0.5, 1.0])], {})
+    np.testing.assert_allclose(rhs(0.0, np.ones(3)), [-0.5, -0.25, 0.0], rtol=1e-15)
+    with pytest.raises(ac.ModelRangeError, match=r"level h = -2 m is negative"):
+        rhs(0.0, np.array([1.0, -2.0, 0.0]))
+
+
+def test_composite_check_calls_each_block_on_its_state_slice_and_inputs():
+    # tank1 -> doubler (feedthrough) -> tank2: tank2's check sees 2 h1 as its inflow.
+    first = Block("tank1", inputs=["q1"], outputs=["h1"], states=["h1"], update=_tank_update,
+                  check=_tank_check, params={"T_tank": 2.0, "q_max": 1.0})
+    doubler = Block("dbl", inputs=["h1"], outputs=["q2"], output=_double_output)
+    second = Block("tank2", inputs=["q2"], outputs=["h2"], states=["h2"],
+                   update=_tank_update, check=_tank_check, params={"T_tank": 4.0, "q_max": 1.5})
+    with pytest.raises(ValueError, match="both have the parameter 'T_tank'"):
+        compose([first, doubler, second])
+    second = Block("tank2", inputs=["q2"], outputs=["h2"], states=["h2"],
+                   update=lambda t, x, u, p: [u[0] - x[0]],
+                   check=lambda t, x, u, p: _tank_check(t, x, u, {"q_max": 1.5}))
+    loop = compose([first, doubler, second])
+    assert loop.inputs == ("q1",) and loop.states == ("tank1_h1", "tank2_h2")
+    params = dict(loop.params)
+    # batch arrays (nx, N): h1 = 0.7 makes tank2's inflow 1.4 (inside 1.5), 0.8 makes 1.6
+    x = np.array([[0.1, 0.7], [0.0, 0.0]])
+    assert loop.check(0.0, x, [np.zeros(2)], params) is None
+    x[0, 1] = 0.8
+    with pytest.raises(ValueError, match="input 'q_in' = 1.6 is above q_max"):
+        loop.check(0.0, x, [np.zeros(2)], params)
+    x[0, 1], x[1, 0] = 0.7, -0.5  # tank2's own state slice
+    with pytest.raises(ac.ModelRangeError, match="level h = -0.5 m is negative"):
+        loop.check(0.0, x, [np.zeros(2)], params)
+    with pytest.raises(ValueError, match="input 'q_in' = 1.2 is above q_max"):
+        loop.check(0.0, x, [np.array([0.0, 1.2])], params)  # tank1's external input
+    # the composite's update stays the pure equations, and traces
+    np.testing.assert_allclose(np.asarray(loop.update(0.0, x, [np.zeros(2)], params)),
+                               [[-0.05, -0.35], [0.7, 1.4]], rtol=1e-15)
+    assert ac.trace_block(loop).n_states == 2
+    with pytest.raises(ac.ModelRangeError, match="level h = -0.5 m is negative"):
+        loop.nlsys().dynamics(0.0, [0.7, -0.5], [0.0])
+    # without a checked block, the composite has no check
+    assert compose([block_of(ac.steering_plant()), pid_block()],
+                   inplist=["psi_d", "d"]).check is None

@@ -6,7 +6,14 @@ python-control's signature ``f(t, x, u, params)``:
 
 - ``update`` returns the state derivative, one entry per state;
 - ``output`` returns the outputs, one entry per output (``None``: the outputs
-  are the states, python-control's full-state output).
+  are the states, python-control's full-state output);
+- ``check`` (optional) raises :class:`ModelRangeError` (or ``ValueError``
+  for a bad input) when a state or an input leaves the model's range, and
+  returns None otherwise; it is not traced (:func:`trace_block` reads only
+  ``update`` and ``output``), so the equations stay straight-line code. It is
+  called before ``update`` by :meth:`Block.nlsys`'s systems and by
+  :func:`batch_derivatives`, and by the compiled engine at the output times
+  after a run.
 
 ``x`` and ``u`` are indexed by position along their first axis: a 1-D array
 for one run (as python-control passes them), or, for a batch of ``N`` runs, a
@@ -83,6 +90,15 @@ class Block:
         a block with an `output` function; a full-state output has none).
         :func:`compose` orders the evaluation of a loop by it, and calls the
         output function of a block without feedthrough with zeros as inputs.
+    check : callable, optional
+        ``check(t, x, u, params)`` that raises :class:`ModelRangeError` (or
+        ``ValueError`` for a bad input) when a state or an input leaves the
+        model's range, and returns None otherwise; ``x`` and ``u`` as for
+        `update`, one run or a batch. It is not traced, so `update` and
+        `output` stay pure equations. :meth:`nlsys`'s update and
+        :func:`batch_derivatives` call it before `update`; the compiled
+        engine calls it at the output times after a run. Only for a block
+        with states; default none.
 
     Raises
     ------
@@ -90,8 +106,9 @@ class Block:
         If a name is not a str, a function is not callable, or `params` is
         not a mapping of real numbers.
     ValueError
-        If a name repeats, a block with states has no `update`, or a
-        full-state output's `outputs` differ from `states`.
+        If a name repeats, a block with states has no `update`, a
+        full-state output's `outputs` differ from `states`, or a block
+        without states has a `check`.
 
     See Also
     --------
@@ -103,6 +120,11 @@ class Block:
     shape, and the functions must be pure: python-control calls output
     functions several times per step, the first time with zeros on the
     inputs that are connected inside a loop.
+
+    A block whose functions are module-level functions pickles with the
+    standard :mod:`pickle` (it is rebuilt through the constructor, so it is
+    validated again and its `params` stay read-only); so does a loop from
+    :func:`compose` whose blocks pickle.
 
     Examples
     --------
@@ -119,6 +141,20 @@ class Block:
     (['u'], ['y'], {'T': 0.5})
     >>> lag.update(0.0, np.zeros((1, 3)), [np.ones(3)], {"T": np.array([1.0, 0.5, 0.25])})
     [array([1., 2., 4.])]
+
+    A range check beside the equations, which the python-control system
+    calls before the update:
+
+    >>> from auv_control import ModelRangeError
+    >>> def nonnegative(t, x, u, p):
+    ...     if np.any(np.asarray(x[0]) < 0):
+    ...         raise ModelRangeError("y is negative", t, {"y": x[0]})
+    >>> checked = Block("lag", ["u"], ["y"], states=["y"], update=lag.update,
+    ...                 params={"T": 0.5}, check=nonnegative)
+    >>> checked.nlsys().dynamics(1.0, [-1.0], [0.0])
+    Traceback (most recent call last):
+    ...
+    auv_control.blocks.protocol.ModelRangeError: y is negative (at t = 1 s)
     """
 
     name: str
@@ -129,13 +165,14 @@ class Block:
     states: tuple = ()
     params: Mapping = dataclasses.field(default_factory=dict)
     feedthrough: bool | None = None
+    check: Callable | None = None
 
     def __post_init__(self):
         check_name("name", self.name)
         set_ = lambda key, value: object.__setattr__(self, key, value)  # noqa: E731
         for key in ("inputs", "outputs", "states"):
             set_(key, _labels(key, getattr(self, key)))
-        for key in ("update", "output"):
+        for key in ("update", "output", "check"):
             value = getattr(self, key)
             if value is not None and not callable(value):
                 raise TypeError(f"{key} must be a callable f(t, x, u, params), got {value!r}")
@@ -143,6 +180,11 @@ class Block:
             raise ValueError(f"block {self.name!r} has states {self.states} but no update")
         if not self.states and self.update is not None:
             raise ValueError(f"block {self.name!r} has an update function but no states")
+        if not self.states and self.check is not None:
+            raise ValueError(
+                f"block {self.name!r} has a check but no states; a check runs with the "
+                "update, so only a block with states takes one"
+            )
         if self.output is None:
             if self.outputs != self.states:
                 raise ValueError(
@@ -164,6 +206,12 @@ class Block:
         elif not isinstance(self.feedthrough, bool):
             raise TypeError(f"feedthrough must be True or False, got {self.feedthrough!r}")
 
+    def __reduce__(self):
+        # Rebuilt through the constructor: validated again, params a read-only proxy.
+        fields = (self.name, self.inputs, self.outputs, self.update, self.output, self.states,
+                  dict(self.params), self.feedthrough, self.check)
+        return (Block, fields)
+
     def nlsys(self, name=None, params=None):
         """The block as a python-control ``NonlinearIOSystem``.
 
@@ -179,8 +227,9 @@ class Block:
         -------
         control.NonlinearIOSystem
             With the block's input, output and state names and parameters;
-            its attribute ``block`` is this block (with `params` applied), so
-            the batch engine and :func:`compose` can take the system back.
+            its update calls the block's `check` first (when it has one). Its
+            attribute ``block`` is this block (with `params` applied), so the
+            batch engine and :func:`compose` can take the system back.
 
         Raises
         ------
@@ -196,8 +245,9 @@ class Block:
         -1.0
         """
         block = self if params is None else self.with_params(params)
+        update = block.update if block.check is None else _Checked(block.check, block.update)
         system = ct.nlsys(
-            block.update,
+            update,
             block.output,
             inputs=list(block.inputs),
             outputs=list(block.outputs),
@@ -275,6 +325,20 @@ class Block:
         return self.output(t, x, u, params)
 
 
+class _Checked:
+    """``update(t, x, u, params)`` that calls ``check`` with the same arguments first."""
+
+    __slots__ = ("check", "update")
+
+    def __init__(self, check, update):
+        self.check = check
+        self.update = update
+
+    def __call__(self, t, x, u, params):
+        self.check(t, x, u, params)
+        return self.update(t, x, u, params)
+
+
 def block_of(system, argument="system"):
     """The :class:`Block` behind a system: a block itself, or the ``block`` of ours.
 
@@ -321,10 +385,11 @@ def block_of(system, argument="system"):
 
 
 class ModelRangeError(ValueError):
-    """Raised by a block's equations when a state leaves the model's range.
+    """Raised by a block's equations or its check when a state leaves the model's range.
 
-    For example :func:`remus6dof_derivatives` for a non-finite state or a pitch
-    near ±90° (the Euler angles' singularity). Raised from a right-hand side,
+    For example :func:`remus6dof_derivatives` (and the 6-DOF plant's
+    ``check``) for a non-finite state or a pitch near ±90° (the Euler
+    angles' singularity). Raised from a right-hand side,
     inside a simulation: :func:`simulate`, :func:`simulate_batch` and
     :func:`simulate_remus6dof` turn it into a :class:`SimulationError`.
 
@@ -359,3 +424,6 @@ class ModelRangeError(ValueError):
         self.time = time
         self.state = {} if state is None else dict(state)
         super().__init__(message if time is None else f"{message} (at t = {time:.6g} s)")
+
+    def __reduce__(self):  # pickled with its time and state (from a worker process)
+        return (ModelRangeError, (self.reason, self.time, self.state))

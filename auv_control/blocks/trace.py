@@ -10,6 +10,10 @@ source of a plain Python function on floats, ``f(t, x, u, p, out)``, that a
 compiler such as numba turns into machine code; the equations themselves are
 not written again anywhere.
 
+Only ``update`` and ``output`` are traced: a block's ``check`` (its range
+checks, which may branch on values) is not, and the compiled engine calls it
+on the numbers after a run.
+
 What cannot be traced is refused with :class:`TraceError`, naming the reason:
 Python control flow on a value (``if x[0] > 0:``, ``float(x[0])``,
 ``math.sin``), numpy functions outside the recorded set, reductions. A
@@ -356,7 +360,8 @@ def trace_block(block):
     -------
     TracedBlock
         The source of ``update`` and ``output`` on floats, with the
-        parameters as a vector in the order of ``block.params``.
+        parameters as a vector in the order of ``block.params``; the block's
+        ``check``, if any, is not traced.
 
     Raises
     ------
