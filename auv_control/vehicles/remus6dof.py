@@ -13,7 +13,9 @@ disturbance yaw moment ``d`` [N·m].
         + (0, 0, 0, 0, 0, d), \qquad \dot\eta = J(\eta)\,\nu
 
 - :math:`M` (:func:`remus6dof_mass_matrix`): rigid body with the CG offset
-  plus added mass; constant, inverted once (cached).
+  plus added mass; constant, inverted by Gauss–Jordan elimination written out
+  entry by entry (the same operations on numbers, batch arrays and traced
+  values), cached for numbers.
 - :math:`\tau_{RB}`: the rigid body's Coriolis and centripetal terms moved
   to the right-hand side, ``-m[nu2 x nu1 + nu2 x (nu2 x r_g)]`` and
   ``-nu2 x (I_o nu2) - m r_g x (nu2 x nu1)`` (Fossen 1994, eq. 2.93-2.94).
@@ -41,14 +43,19 @@ vector forms above (``r x f``, and ``(N_ur - m x_g) u r`` as in DESIGN
 
 Inputs are checked where it costs little: the shapes of ``x`` and
 ``inputs`` and the finiteness of the four inputs (one ``isfinite`` each),
-in :func:`remus6dof_forces` and :func:`remus6dof_derivatives`.
+in :func:`remus6dof_forces` and :func:`remus6dof_derivatives`. The plant
+block keeps them apart: its ``update`` is the pure equations (which
+:func:`trace_block` compiles), its ``check`` the range checks.
 """
+
+import functools
+import operator
 
 import numpy as np
 
 from .._validation import check_name, check_real
 from ..blocks.protocol import Block, ModelRangeError
-from .remus6dof_parameters import Remus6DOFParameters, inverse_mass_matrix
+from .remus6dof_parameters import MASS_FIELDS, Remus6DOFParameters
 
 __all__ = [
     "remus6dof_forces",
@@ -121,11 +128,11 @@ def remus6dof_forces(x, inputs, p):
     """
     _check_shapes(x, inputs)
     _check_inputs(inputs)
-    return _forces(x, inputs, p)
+    return _stack(_forces(x, inputs, p))
 
 
 def _forces(x, inputs, p):
-    """:func:`remus6dof_forces` without the checks (the right-hand sides check first)."""
+    """:func:`remus6dof_forces` without the checks, as a list of six entries."""
     u, v, w, pr, q, r, _, _, _, phi, theta, _ = x
     delta_r, delta_s, thrust, d = inputs
     m = p["m"]
@@ -167,13 +174,59 @@ def _forces(x, inputs, p):
         + p["N_ur"] * u * r + p["N_wp"] * w * pr + p["N_pq"] * pr * q
         + p["N_uudr"] * uu * delta_r + d,
     )
-    return _stack([rb[i] + hs[i] + hydro[i] for i in range(6)])
+    return [rb[i] + hs[i] + hydro[i] for i in range(6)]
 
 
-def _state_dict(states):
-    """The state (of the first run, for a batch) by name."""
-    first = states.reshape(len(STATES), -1)[:, 0]
-    return dict(zip(STATES, first.tolist(), strict=True))
+def _mass_rows(p):
+    """The rows of :func:`remus6dof_mass_matrix`, None for its structural zeros."""
+    m, ixx, iyy, izz, xg, yg, zg = (p[k] for k in MASS_FIELDS[:7])
+    mx, my, mz = m * xg, m * yg, m * zg
+    return (
+        [m - p["X_udot"], None, None, None, mz, -my],
+        [None, m - p["Y_vdot"], None, -mz, None, mx - p["Y_rdot"]],
+        [None, None, m - p["Z_wdot"], my, -mx - p["Z_qdot"], None],
+        [None, -mz, my, ixx - p["K_pdot"], None, None],
+        [mz, None, -mx - p["M_wdot"], None, iyy - p["M_qdot"], None],
+        [-my, mx - p["N_vdot"], None, None, None, izz - p["N_rdot"]],
+    )
+
+
+def _gauss_jordan(rows):
+    """Inverse of a matrix by rows (None a structural zero), by Gauss–Jordan elimination."""
+    # No pivoting (the mass matrix is positive definite); plain arithmetic on the
+    # entries, so numbers, arrays over a batch and traced values all work.
+    n = len(rows)
+    a = [list(row) + [1.0 if j == i else None for j in range(n)] for i, row in enumerate(rows)]
+    for k in range(n):
+        scale = 1.0 / a[k][k]
+        a[k] = [None if j <= k or e is None else e * scale for j, e in enumerate(a[k])]
+        for i in range(n):
+            f = a[i][k]
+            if i == k or f is None:
+                continue
+            a[i] = [None if j <= k else e if b is None else -(f * b) if e is None else e - f * b
+                    for j, (e, b) in enumerate(zip(a[i], a[k], strict=True))]
+    return [row[n:] for row in a]
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_inverse(values):
+    return _gauss_jordan(_mass_rows(dict(zip(MASS_FIELDS, values, strict=True))))
+
+
+def _inverse_mass(p):
+    """``M^{-1}`` by rows (None for a structural zero); cached when the values are numbers."""
+    values = tuple(p[k] for k in MASS_FIELDS)
+    if all(isinstance(v, float) for v in values):  # numpy's float64 is a float too
+        return _cached_inverse(values)
+    return _gauss_jordan(_mass_rows(p))
+
+
+def _first(bad, t, states=None):
+    """Time and state by name of the first run where `bad` holds (`t` shared or one per run)."""
+    k = int(np.argmax(np.reshape(bad, -1)))
+    named = None if states is None else dict(zip(STATES, states[:, k].tolist(), strict=True))
+    return (t if np.ndim(t) == 0 else float(np.reshape(t, -1)[k])), named
 
 
 def _check_shapes(x, inputs):
@@ -184,10 +237,7 @@ def _check_shapes(x, inputs):
             f"x must have shape (12,) or (12, N), the states {', '.join(STATES)}; "
             f"got shape {shape}"
         )
-    try:
-        count = len(inputs)
-    except TypeError:
-        count = None
+    count = len(inputs) if hasattr(inputs, "__len__") and getattr(inputs, "ndim", 1) else None
     if count != len(INPUTS):
         raise ValueError(
             f"inputs must have 4 entries, ({', '.join(INPUTS)}); got "
@@ -198,41 +248,47 @@ def _check_shapes(x, inputs):
 def _check_inputs(inputs, t=None):
     """Raise ValueError naming the first input that is not finite (NaN or inf)."""
     for name, value in zip(INPUTS, inputs, strict=True):
-        if not np.isfinite(value).all():
+        finite = np.isfinite(value)
+        if not finite.all():
+            time = _first(~finite, t)[0]
             raise ValueError(
-                f"input {name!r} = {value!r} is not finite; {name} must be a finite "
-                f"number [{_INPUT_UNITS[name]}]" + ("" if t is None else f" (at t = {t:.6g} s)")
+                f"input {name!r} = {value!r} is not finite; {name} must be a finite number "
+                f"[{_INPUT_UNITS[name]}]" + ("" if time is None else f" (at t = {time:.6g} s)")
             )
 
 
 _INPUT_UNITS = {"delta_r": "rad", "delta_s": "rad", "thrust": "N", "d": "N·m"}
 
 
-def _check(x, inputs, p, t):
-    """Raise if a shape is wrong, an input not finite, the state out of range or a fin
-    beyond its limit."""
+def _check(t, x, inputs, p):
+    """The plant's check: raise if a shape is wrong, an input not finite, the state out of
+    range or a fin beyond its limit (for a batch, naming the first such run's time and state)."""
     _check_shapes(x, inputs)
     _check_inputs(inputs, t)
-    states = np.asarray(x, dtype=float)
-    if not np.isfinite(states).all():
-        name = STATES[int(np.argmax(~np.isfinite(states).reshape(len(STATES), -1).all(axis=1)))]
-        raise ModelRangeError(f"state {name!r} is not finite", t, _state_dict(states))
-    worst = np.abs(states[10]).max()
-    if worst > THETA_MAX:
+    states = np.asarray(x, dtype=float).reshape(len(STATES), -1)
+    finite = np.isfinite(states)
+    if not finite.all():
+        name = STATES[int(np.argmax(~finite.all(axis=1)))]
+        raise ModelRangeError(f"state {name!r} is not finite",
+                              *_first(~finite.all(axis=0), t, states))
+    pitch = np.abs(states[10])
+    if pitch.max() > THETA_MAX:
         raise ModelRangeError(
-            f"pitch |theta| = {np.degrees(worst):.1f}° is beyond {np.degrees(THETA_MAX):.0f}°, "
-            "near the ±90° singularity of the ZYX Euler angles; the model does not cover it",
-            t, _state_dict(states),
+            f"pitch |theta| = {np.degrees(pitch.max()):.1f}° is beyond "
+            f"{np.degrees(THETA_MAX):.0f}°, near the ±90° singularity of the ZYX Euler angles; "
+            "the model does not cover it", *_first(pitch > THETA_MAX, t, states),
         )
     limit = p["delta_max"]
     for name, delta in zip(INPUTS[:2], inputs[:2], strict=True):
-        if np.any(np.abs(delta) > limit * (1 + 1e-9)):
+        beyond = np.abs(delta) > limit * (1 + 1e-9)
+        if np.any(beyond):
             worst = float(np.max(np.abs(delta)))
+            time = _first(beyond, t)[0]
             raise ValueError(
                 f"input {name!r} = {worst:.4g} rad ({np.degrees(worst):.1f}°) is outside the fin "
                 f"limit ±delta_max = {float(np.max(limit)):.4g} rad "
                 f"({float(np.degrees(np.max(limit))):.3g}°); saturate the command"
-                + ("" if t is None else f" (at t = {t:.6g} s)")
+                + ("" if time is None else f" (at t = {time:.6g} s)")
             )
 
 
@@ -288,26 +344,28 @@ def remus6dof_derivatives(x, inputs, p, t=None):
     >>> float(dx[6].round(4)), bool(np.abs(np.delete(dx, 6)).max() < 1e-12)  # only x' = u
     (1.5436, True)
     """
-    _check(x, inputs, p, t)
+    _check(t, x, inputs, p)
+    return _stack(_equations(t, x, inputs, p))
+
+
+def _equations(t, x, inputs, p):
+    """The plant's update: :func:`remus6dof_derivatives` without the checks, as a list."""
     u, v, w, pr, q, r, _, _, _, phi, theta, psi = x
     tau = _forces(x, inputs, p)
-    inv = inverse_mass_matrix(p)
-    if inv.ndim == 2:
-        nu_dot = inv @ tau
-    else:
-        nu_dot = np.einsum("nij,jn->in", inv, tau)
+    nu_dot = [functools.reduce(operator.add, [a * b for a, b in zip(row, tau, strict=True)
+                                              if a is not None]) for row in _inverse_mass(p)]
     cf, sf = np.cos(phi), np.sin(phi)
     ct_, st = np.cos(theta), np.sin(theta)
     cp, sp = np.cos(psi), np.sin(psi)
-    eta_dot = (
+    eta_dot = [
         cp * ct_ * u + (cp * st * sf - sp * cf) * v + (cp * st * cf + sp * sf) * w,
         sp * ct_ * u + (sp * st * sf + cp * cf) * v + (sp * st * cf - cp * sf) * w,
         -st * u + ct_ * sf * v + ct_ * cf * w,
         pr + (sf * q + cf * r) * st / ct_,
         cf * q - sf * r,
         (sf * q + cf * r) / ct_,
-    )
-    return _stack([*nu_dot, *eta_dot])
+    ]
+    return nu_dot + eta_dot
 
 
 def _plane_mass(p):
@@ -403,10 +461,6 @@ def check_remus6dof(name, value):
     return value
 
 
-def _plant_update(t, x, u, params):
-    return remus6dof_derivatives(x, u, params, t)
-
-
 def remus6dof_plant(params=None, name="remus6dof"):
     """Build Prestero's 6-DOF REMUS 100 as a block's python-control system.
 
@@ -439,10 +493,13 @@ def remus6dof_plant(params=None, name="remus6dof"):
 
     Notes
     -----
-    The right-hand side raises :class:`ModelRangeError` for a non-finite
+    The block's ``check`` raises :class:`ModelRangeError` for a non-finite
     state or ``|theta| > 85°`` (the ZYX Euler angles are singular at ±90°;
-    the model does not switch to quaternions), and ``ValueError`` for a fin
-    angle beyond its limit: a controller must saturate its command.
+    the model does not switch to quaternions), and ``ValueError`` for a
+    non-finite input or a fin angle beyond its limit: a controller must
+    saturate its command. The system's right-hand side calls it before the
+    equations; the block's ``update`` is the equations alone, which
+    :func:`trace_block` compiles.
 
     Examples
     --------
@@ -459,8 +516,9 @@ def remus6dof_plant(params=None, name="remus6dof"):
         inputs=INPUTS,
         outputs=STATES,
         states=STATES,
-        update=_plant_update,
+        update=_equations,
         params=params.as_dict(),
+        check=_check,
     ).nlsys()
 
 
