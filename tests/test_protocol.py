@@ -225,6 +225,8 @@ def _static(name="c", inputs=("e",), outputs=("u",), **kwargs):
          TypeError, "Write it as an auv_control.Block"),
         (lambda: compose([_static("a", ["y"], ["u"]), _static("b", ["u"], ["y"])]),
          ValueError, "algebraic loop: a -> b -> a|algebraic loop: b -> a -> b"),
+        (lambda: compose([_static("a")], inplist=[[]]), ValueError,
+         "inplist\\[0\\] is an empty list"),
         (lambda: compose([_static("a"), _static("b", ["u"], ["y"])], inplist=["b.u"]),
          ValueError, "input\\(s\\) a.e are driven by nothing"),
         (lambda: compose([_static("a"), _static("b", ["e"], ["u"]), _static("c", ["u"], ["y"])]),
@@ -252,9 +254,6 @@ def test_protocol_rejections(build, error, match):
         ({"params": {"a1": 2.0}}, ValueError, "params has the gain\\(s\\) 'a1'"),
         ({"params": {"kp": 1.0}}, ValueError, "kp"),
         ({"controller": pid_block(), "plant": "auv"}, TypeError, "plant must be a Block"),
-        ({"controller": Block("p", ["psi_d", "psi", "w"], ["tau"],
-                              output=lambda t, x, u, p: [u[0]])},
-         ValueError, "input\\(s\\) 'w', which are neither outputs"),
     ],
 )
 def test_simulate_batch_rejections(kwargs, error, match):

@@ -72,9 +72,11 @@ def compose(
         ``'block.output'``. Default: every input is connected to the output
         of the same name of another block (python-control's default), except
         the inputs in `inplist`.
-    inplist : list of str, optional
+    inplist : list of str or of lists of str, optional
         External inputs: each a ``'block.input'`` or a signal name (all block
-        inputs of that name). Default: the inputs that no connection drives.
+        inputs of that name), or a list of ``'block.input'`` that one
+        external input feeds (as ``interconnect`` takes it). Default: the
+        inputs that no connection drives.
     inputs : list of str, optional
         Names of the external inputs; default the signal names of `inplist`.
     outlist : list of str, optional
@@ -137,13 +139,18 @@ def compose(
     if inplist is not None:
         if isinstance(inplist, str) or not isinstance(inplist, Sequence):
             raise TypeError(f"inplist must be a list of str, got {inplist!r}")
-        for k, spec in enumerate(inplist):
-            for i, j in _qualified(spec, blocks, "inputs", "inplist"):
-                if source[i][j] is not None:
-                    signal = f"{names[i]}.{blocks[i].inputs[j]}"
-                    raise ValueError(f"inplist: input {signal} given twice")
-                source[i][j] = ("u", k)
-            external.append(spec.split(".")[-1])
+        for k, entry in enumerate(inplist):
+            # One external input may feed several block inputs (a list), as in interconnect.
+            specs = [entry] if isinstance(entry, str) or not isinstance(entry, Sequence) else entry
+            if not specs:
+                raise ValueError(f"inplist[{k}] is an empty list; give 'block.input' names")
+            for spec in specs:
+                for i, j in _qualified(spec, blocks, "inputs", "inplist"):
+                    if source[i][j] is not None:
+                        signal = f"{names[i]}.{blocks[i].inputs[j]}"
+                        raise ValueError(f"inplist: input {signal} given twice")
+                    source[i][j] = ("u", k)
+            external.append(specs[0].split(".")[-1])
     if connections is None:
         producers = {}
         for i, b in enumerate(blocks):
