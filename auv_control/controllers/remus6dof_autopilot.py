@@ -1,4 +1,4 @@
-r"""Interim fin autopilots for the 6-DOF REMUS study: heading (sliding mode) and depth (PID).
+r"""Autopilots for the 6-DOF REMUS study: heading (sliding mode), depth (PID), speed (PI).
 
 The heading law is the package's sliding-mode law (:func:`sliding_mode_law`,
 corrected form) turned from a yaw moment into a rudder angle: with a unit
@@ -35,16 +35,41 @@ feedback in place of the derivative (``z' ~ -u theta`` at small angles):
 
 Prestero's sign: a positive stern-plane angle pitches the nose down
 (``M_uuds < 0``), so a vehicle too deep gets a negative angle.
+
+The speed loop holds the surge speed with the propeller: a PI on the speed
+error ``e_u = u - u_d`` over the thrust that holds ``u_d`` against the
+model's axial drag (Prestero's surge equation in a steady straight run,
+``(m - X_udot) u' = X_uu u|u| + thrust``):
+
+.. math::
+
+    \mathrm{thrust} = \mathrm{clip}\big(-X_{uu} u_d |u_d| - k_{p,u} e_u
+        - k_{i,u} \textstyle\int e_u\,dt,\ 0,\ T_{max}\big).
+
+Linearised about the run at ``u_d`` off the limits, that surge equation and
+the PI give the characteristic polynomial
+
+.. math::
+
+    (m - X_{\dot u}) s^2 + (k_{p,u} + 2 |X_{uu}| |u_d|) s + k_{i,u} = 0.
+
+The propeller only pushes (the lower limit is 0); the integral has no
+anti-windup, as the depth PID's.
 """
 
 import numpy as np
 
 from .._validation import check_name, check_real
 from ..blocks.protocol import Block
+from ..vehicles.actuators import THRUST_FACTOR
 from ..vehicles.remus6dof import check_remus6dof, remus6dof_steering_matrices, trim_speed
 from .laws import sliding_mode_law
 
-__all__ = ["remus6dof_heading_controller", "remus6dof_depth_controller"]
+__all__ = [
+    "remus6dof_heading_controller",
+    "remus6dof_depth_controller",
+    "remus6dof_speed_controller",
+]
 
 #: A "model" that makes :func:`sliding_mode_law` return the desired yaw
 #: acceleration: unit yaw inertia, no hydrodynamic terms.
@@ -202,6 +227,110 @@ def remus6dof_depth_controller(
         inputs=("z_d", "z", "theta", "q"),
         outputs=("delta_s", "e_z"),
         states=("z_int",),
+        update=update,
+        output=output,
+        params=gains,
+    ).nlsys()
+
+
+def remus6dof_speed_controller(model=None, kp_u=14.0, ki_u=2.8, *, thrust_max=None, name="speed"):
+    r"""Build the surge-speed PI of the 6-DOF study, with the trim thrust as feedforward.
+
+    The law (module notes) commands
+    ``clip(-X_uu u_d|u_d| - kp_u e_u - ki_u int(e_u), 0, thrust_max)`` with
+    ``e_u = u - u_d``: the feedforward alone holds ``u_d`` where the thrust
+    only meets the axial drag; at the 6-DOF trim the integral adds what the
+    buoyancy's axial part asks beyond it (``(W - B) sin(theta*)`` = 0.33 N
+    at Prestero's trim, pitched 2.7° nose down), so the speed error there is
+    zero.
+
+    The default gains come from the double pole at ``-omega = -0.3`` rad/s
+    of the linearised loop at the nominal speed ``u0 = sqrt(-X_prop /
+    X_uu)`` (1.544 m/s): ``ki_u = omega² (m - X_udot)`` = 2.83 and ``kp_u =
+    2 omega (m - X_udot) - 2 |X_uu| u0`` = 13.84, rounded to 2.8 and 14.
+    The poles, roots of ``(m - X_udot) s² + (kp_u + 2 |X_uu| u_d) s +
+    ki_u``, are then -0.351 and -0.254 rad/s at ``u0`` and -0.315 and
+    -0.283 rad/s at the 6-DOF trim's 1.477 m/s: about twice as fast as the
+    open-loop surge pole ``2 X_uu u0 / (m - X_udot)`` = -0.159 rad/s (a
+    6.3 s time constant), and slow enough that a 0.5 m/s speed error asks
+    ``kp_u`` 0.5 = 7 N, inside the 7.7 N between the nominal thrust and the
+    limit.
+
+    Parameters
+    ----------
+    model : Remus6DOFParameters, optional
+        The controller's nominal vehicle (``X_uu`` of the feedforward,
+        ``X_prop`` of the default limit), closed over (never a python-control
+        parameter); default :meth:`Remus6DOFParameters.prestero`.
+    kp_u : float, optional
+        Proportional gain [N/(m/s)], >= 0; default 14.
+    ki_u : float, optional
+        Integral gain [N/m], >= 0; default 2.8.
+    thrust_max : float, optional
+        Thrust limit [N], > 0; default ``3 X_prop`` of `model` (11.58 N for
+        Prestero's vehicle, :data:`THRUST_LIMIT` of :func:`thrust_actuator`):
+        it holds ``sqrt(3) u0`` = 2.67 m/s, just above the REMUS 100's 2.5
+        m/s top speed, and its roll torque ``3 |K_prop|`` = 1.63 N·m is well
+        inside the restoring ``z_g W`` = 5.86 N·m.
+    name : str, optional
+        System name (default ``'speed'``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``u_d`` and the measured ``u`` [m/s]; state ``u_int`` [m],
+        the integral of ``e_u``; outputs ``thrust`` [N] (clipped to ``[0,
+        thrust_max]``) and ``e_u`` [m/s]; python-control parameters ``kp_u``
+        and ``ki_u``.
+
+    Raises
+    ------
+    TypeError
+        If `model` is not a Remus6DOFParameters, a gain or `thrust_max` not a
+        real number, or `name` not a str.
+    ValueError
+        If a gain is not finite or negative, or `thrust_max` not finite and
+        positive.
+
+    See Also
+    --------
+    thrust_actuator, remus6dof_depth_controller, trim_start
+
+    Examples
+    --------
+    On speed with no integral, the thrust is the feedforward, ``-X_uu u0²``
+    = ``X_prop`` at ``u0 = sqrt(-X_prop / X_uu)``; 0.1 m/s slow adds
+    ``kp_u`` 0.1 = 1.4 N:
+
+    >>> import numpy as np
+    >>> from auv_control import remus6dof_speed_controller
+    >>> speed = remus6dof_speed_controller()
+    >>> u0 = np.sqrt(3.86 / 1.62)
+    >>> [round(float(y), 4) for y in speed.output(0, [0.0], [u0, u0])]
+    [3.86, 0.0]
+    >>> [round(float(y), 4) for y in speed.output(0, [0.0], [u0, u0 - 0.1])]
+    [5.26, -0.1]
+    """
+    model = check_remus6dof("model", model)
+    drag = model.X_uu
+    limit = THRUST_FACTOR * model.X_prop if thrust_max is None else check_real(
+        "thrust_max", thrust_max, positive=True)
+    gains = {k: check_real(k, v, nonnegative=True) for k, v in (("kp_u", kp_u), ("ki_u", ki_u))}
+
+    def output(t, x, u, params):
+        u_d, speed = u
+        e_u = speed - u_d
+        thrust = -drag * u_d * np.abs(u_d) - params["kp_u"] * e_u - params["ki_u"] * x[0]
+        return [np.clip(thrust, 0.0, limit), e_u]
+
+    def update(t, x, u, params):
+        return [u[1] - u[0]]
+
+    return Block(
+        check_name("name", name),
+        inputs=("u_d", "u"),
+        outputs=("thrust", "e_u"),
+        states=("u_int",),
         update=update,
         output=output,
         params=gains,
