@@ -219,8 +219,12 @@ The 6-DOF REMUS 100
    remus6dof_steering_matrices
    remus6dof_trim
    remus6dof_linearize
+   trim_start
+   TrimStart
    remus6dof_heading_controller
    remus6dof_depth_controller
+   remus6dof_speed_controller
+   thrust_actuator
    remus6dof_loop
    simulate_remus6dof
    remus6dof_heading_step
