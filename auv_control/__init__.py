@@ -144,6 +144,7 @@ Linear analysis
    complementary_sensitivity
    disturbance_response
    margins
+   loop_margins
    Margins
    nyquist_contour
    bode_margins_plot

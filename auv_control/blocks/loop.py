@@ -129,7 +129,7 @@ def closed_loop(plant, controllers, name="auv_loop", *, actuators=None, actuator
     >>> guide = Block("guide", inputs=["chi_d"], outputs=["psi_d"],
     ...               output=lambda t, x, u, p: [u[0]])
     >>> closed_loop(steering_plant(), [guide, smc_controller()]).input_labels
-    ['chi_d', 'd', 'r_d', 'rdot_d']
+    ['chi_d', 'd']
     """
     if actuator is not None and actuators is not None:
         raise ValueError("give actuators or actuator, not both")
