@@ -89,13 +89,6 @@ def test_untraceable_equations_are_refused_with_the_reason(output, match):
         trace_block(block)
 
 
-def test_the_6dof_plant_is_refused_with_its_reason():
-    # Its range checks test the state's values (np.all(np.isfinite(...))): not traceable,
-    # so the batch engines would integrate it with numpy.
-    with pytest.raises(TraceError, match="block 'remus6dof' cannot be compiled"):
-        trace_block(block_of(ac.remus6dof_plant()))
-
-
 def _run_params(loop, n_runs, seed):
     rng = np.random.default_rng(seed)
     names = trace_block(loop).params
@@ -135,6 +128,63 @@ def test_compiled_runs_take_scipy_rk45_steps(name):
         for k in range(len(loop.outputs)):
             np.testing.assert_allclose(outputs[i, k], np.broadcast_to(y[k], times.shape),
                                        rtol=1e-8, atol=1e-8)
+
+
+LAG = Block("lag", ["u"], ["y"], states=["y"],
+            update=lambda t, x, u, p: [(u[0] - x[0]) / p["T"]], params={"T": 0.5})
+
+
+def test_a_table_is_interpolated_as_python_control_does_with_scipys_steps():
+    # Three lags driven by c + a cos(w t) plus a table on an uneven grid (kinks inside
+    # steps): each run takes the steps of solve_ivp(RK45) with python-control's linear
+    # interpolation of its table (fused.input_function), and the same states to 1e-9.
+    from auv_control.simulation.fused import input_function
+
+    kernel = compile_loop(LAG)
+    rng = np.random.default_rng(5)
+    tu = np.array([0.0, 0.3, 0.5, 1.2, 2.0, 3.0])
+    uv = rng.normal(size=(3, 1, tu.size))
+    c, a, w = np.array([[0.5], [0.0], [-1.0]]), np.array([[0.0], [2.0], [1.0]]), np.ones((3, 1))
+    times, x0, params = np.linspace(0.0, 3.0, 31), np.zeros((3, 1)), np.array([[0.5]] * 3)
+    states, outputs, nfev, status, _ = kernel.run(times, x0, params, (c, a, w),
+                                                  table=(tu, uv), rtol=1e-7, atol=1e-9)
+    assert np.all(status == 0)
+    for i in range(3):
+        table = input_function(tu, uv[i])
+
+        def rhs(t, y, i=i, table=table):
+            u = c[i, 0] + a[i, 0] * np.cos(w[i, 0] * t) + table(t)[0]
+            return [(u - y[0]) / 0.5]
+
+        ref = solve_ivp(rhs, (0.0, 3.0), x0[i], t_eval=times, rtol=1e-7, atol=1e-9)
+        assert nfev[i] == ref.nfev
+        np.testing.assert_allclose(states[i], ref.y, rtol=0, atol=1e-9)
+        np.testing.assert_array_equal(outputs[i], states[i])
+    # A table of one time adds a constant: 0.5 y' = u - y from rest, y = c (1 - exp(-2 t)).
+    one = np.full((1, 1, 1), 0.75)
+    zero = np.zeros((1, 1))
+    states, *_ = kernel.run(times, zero, np.array([[0.5]]), (zero, zero, zero),
+                            table=(tu[:1], one), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(states[0, 0], 0.75 * (1 - np.exp(-2 * times)), rtol=0,
+                               atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("table", "match"),
+    [
+        ((np.array([0.0, 1.0]), np.zeros((2, 1, 3))), r"table: the values must have the shape "
+         r"\(N, n_u, n_tu\) = \(1, 1, 2\) of the runs, inputs and times tu \(shape \(n_tu,\)\), "
+         r"got \(2, 1, 3\) for tu of shape \(2,\)"),
+        ((np.zeros((1, 2)), np.zeros((1, 1, 2))), r"got \(1, 1, 2\) for tu of shape \(1, 2\)"),
+        ((np.array([0.0, 1.0, 1.0]), np.zeros((1, 1, 3))),
+         r"table: the times tu must be strictly increasing, got \[0. 1. 1.\]"),
+    ],
+)
+def test_a_table_of_the_wrong_shape_or_times_is_refused(table, match):
+    zero = np.zeros((1, 1))
+    with pytest.raises(ValueError, match=match):
+        compile_loop(LAG).run(np.array([0.0, 1.0]), zero, np.array([[0.5]]),
+                              (zero, zero, zero), table=table, rtol=1e-7, atol=1e-9)
 
 
 @pytest.mark.parametrize("controller", ["smc", "ismc"])

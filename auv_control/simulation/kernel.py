@@ -9,10 +9,19 @@ run gets the steps a single ``solve_ivp(method='RK45')`` of it would take,
 up to the rounding of the error estimate's sums (~1e-9 of a step; at a kink,
 such as a saturation, that can flip one step's acceptance, after which the
 steps differ while both meet the tolerance), and the tolerances mean what
-they mean for one run. Inputs are ``c + a cos(w t)`` per run and input,
-which covers :func:`simulate_batch`'s references and disturbances; the
-states and outputs are checked against the divergence bound at every output
-time, in the kernel.
+they mean for one run. Input ``k`` of run ``i`` is
+
+    c[i, k] + a[i, k] cos(w[i, k] t) + table_ik(t),
+
+where ``table_ik`` interpolates the values ``uv[i, k]`` linearly on a time
+grid ``tu`` shared by all runs, in python-control's convention (on the
+interval ``(tu[j], tu[j + 1]]`` holding ``t``, which each run finds by moving
+from the last one; beyond the grid, the end intervals' lines); a grid of one
+time makes it the constant ``uv[i, k, 0]``. So :func:`simulate_batch` bakes
+any loop input into the kernel: constants and the disturbance's cosine in
+``(c, a, w)``, inputs that vary in time as their table on the output times.
+The states and outputs are checked against the divergence bound at every
+output time, in the kernel.
 
 The generated module is written once to a cache directory (``AUV_CONTROL_CACHE``,
 else ``$XDG_CACHE_HOME/auv_control`` or ``~/.cache/auv_control``), under a
@@ -99,13 +108,30 @@ def _integrator(update, output, njit, module):
         return njit(function, error_model="numpy")
 
     @jit
-    def inputs(t, u, i, uc, ua, uw):
+    def inputs(t, u, i, uc, ua, uw, tu, uv, at):
         for k in range(u.size):
             u[k] = uc[i, k] + ua[i, k] * np.cos(uw[i, k] * t) if ua[i, k] != 0.0 else uc[i, k]
+        n = tu.size
+        if n == 1:  # no table: one value per run and input (zeros for simulate_batch)
+            for k in range(u.size):
+                u[k] += uv[i, k, 0]
+            return
+        # The interval (tu[j], tu[j + 1]] holding t, as np.searchsorted(tu, t) - 1 clipped
+        # to [0, n - 2] finds it (python-control's convention), from the last one: the
+        # stages of a run move forward but for rejected steps.
+        j = at[0]
+        while j < n - 2 and tu[j + 1] < t:
+            j += 1
+        while j > 0 and tu[j] >= t:
+            j -= 1
+        at[0] = j
+        x = (t - tu[j]) / (tu[j + 1] - tu[j])
+        for k in range(u.size):
+            u[k] += uv[i, k, j] * (1.0 - x) + uv[i, k, j + 1] * x
 
     @jit
-    def rhs(t, y, out, u, i, uc, ua, uw, pv):
-        inputs(t, u, i, uc, ua, uw)
+    def rhs(t, y, out, u, i, uc, ua, uw, tu, uv, at, pv):
+        inputs(t, u, i, uc, ua, uw, tu, uv, at)
         update(t, y, u, pv[i], out)
 
     @jit
@@ -115,8 +141,8 @@ def _integrator(update, output, njit, module):
             s += x[k] * x[k]
         return np.sqrt(s) / np.sqrt(x.size)
 
-    def run(times, x0s, pv, uc, ua, uw, rtol, atol, max_step, limit, states, outputs, nfev,
-            status, stop):
+    def run(times, x0s, pv, uc, ua, uw, tu, uv, rtol, atol, max_step, limit, states, outputs,
+            nfev, status, stop):
         n_runs, nx = x0s.shape
         nt = times.size
         t0, t_bound = times[0], times[-1]
@@ -124,12 +150,14 @@ def _integrator(update, output, njit, module):
         y, y_new, y_tmp = np.empty(nx), np.empty(nx), np.empty(nx)
         f, scale, err = np.empty(nx), np.empty(nx), np.empty(nx)
         u = np.empty(uc.shape[1])
+        at = np.zeros(1, dtype=np.int64)  # the table's interval of the last input time
         y_out, y_at = np.empty(outputs.shape[1]), np.empty(nx)
         for i in range(n_runs):
             calls = 0
             t = t0
             y[:] = x0s[i]
-            rhs(t, y, f, u, i, uc, ua, uw, pv)
+            at[0] = 0
+            rhs(t, y, f, u, i, uc, ua, uw, tu, uv, at, pv)
             calls += 1
             # scipy.integrate._ivp.common.select_initial_step
             interval = abs(t_bound - t0)
@@ -144,7 +172,7 @@ def _integrator(update, output, njit, module):
             h0 = min(h0, interval)
             for k in range(nx):
                 y_tmp[k] = y[k] + h0 * f[k]
-            rhs(t + h0, y_tmp, K[1], u, i, uc, ua, uw, pv)
+            rhs(t + h0, y_tmp, K[1], u, i, uc, ua, uw, tu, uv, at, pv)
             calls += 1
             for k in range(nx):
                 err[k] = (K[1, k] - f[k]) / scale[k]
@@ -182,13 +210,13 @@ def _integrator(update, output, njit, module):
                             for m in range(s):
                                 dy += K[m, k] * _A[s, m]
                             y_tmp[k] = y[k] + dy * h
-                        rhs(t + _C[s] * h, y_tmp, K[s], u, i, uc, ua, uw, pv)
+                        rhs(t + _C[s] * h, y_tmp, K[s], u, i, uc, ua, uw, tu, uv, at, pv)
                     for k in range(nx):
                         dy = 0.0
                         for m in range(6):
                             dy += K[m, k] * _B[m]
                         y_new[k] = y[k] + h * dy
-                    rhs(t + h, y_new, K[6], u, i, uc, ua, uw, pv)
+                    rhs(t + h, y_new, K[6], u, i, uc, ua, uw, tu, uv, at, pv)
                     calls += 6
                     for k in range(nx):
                         scale[k] = atol + max(abs(y[k]), abs(y_new[k])) * rtol
@@ -232,7 +260,7 @@ def _integrator(update, output, njit, module):
                             p *= x
                             acc += Q[k, m] * p
                         y_at[k] = states[i, k, j] = h * acc + y[k]
-                    inputs(times[j], u, i, uc, ua, uw)
+                    inputs(times[j], u, i, uc, ua, uw, tu, uv, at)
                     output(times[j], y_at, u, pv[i], y_out)
                     outputs[i, :, j] = y_out
                     for k in range(nx):
@@ -292,7 +320,8 @@ class CompiledLoop:
         self.integrate = integrate
         self.path = path
 
-    def run(self, times, x0, params, inputs, *, rtol, atol, max_step=np.inf, limit=1e6):
+    def run(self, times, x0, params, inputs, *, table=None, rtol, atol, max_step=np.inf,
+            limit=1e6):
         """Integrate every run of a batch with its own RK45 steps.
 
         Parameters
@@ -305,7 +334,15 @@ class CompiledLoop:
             Parameter values, in the order of ``traced.params``.
         inputs : tuple of three ndarrays, shape (N, n_u)
             ``(c, a, w)``: input ``k`` of run ``i`` is
-            ``c[i, k] + a[i, k] cos(w[i, k] t)``.
+            ``c[i, k] + a[i, k] cos(w[i, k] t)``, plus its `table`.
+        table : tuple of two ndarrays, optional
+            ``(tu, uv)``: times ``tu`` [s], shape (n_tu,), strictly
+            increasing, shared by all runs, and values ``uv``, shape
+            ``(N, n_u, n_tu)``, added to the inputs: input ``k`` of run ``i``
+            gets ``uv[i, k]`` interpolated linearly at ``t``, as
+            ``np.interp(t, tu, uv[i, k])`` within ``[tu[0], tu[-1]]`` (and by
+            the end intervals' lines beyond). A single time (n_tu = 1) adds
+            the constant ``uv[i, k, 0]``. Default: no table (zeros of one time).
         rtol, atol : float
             Tolerances, as for one ``solve_ivp``.
         max_step : float, optional
@@ -329,6 +366,13 @@ class CompiledLoop:
             Time each run ended [s]: the final time, the output time at
             which it passed `limit`, or the step's end where it did.
 
+        Raises
+        ------
+        ValueError
+            If `table`'s values do not have the shape ``(N, n_u, n_tu)`` of
+            the runs, inputs and times, or its times are not strictly
+            increasing.
+
         Examples
         --------
         Two runs of ``y' = -y / T`` from 1, one with ``T = 1`` s and one with
@@ -347,6 +391,23 @@ class CompiledLoop:
         ... else:
         ...     print("[0.36787944 0.13533528] [0 0] [1. 1.]")
         [0.36787944 0.13533528] [0 0] [1. 1.]
+
+        A lag ``0.5 y' = u - y`` driven by a table: the ramp ``u = t`` on a
+        grid of 0.5 s, linear between its points, so exactly ``u = t``, whose
+        response from rest is ``y = t - 0.5 (1 - exp(-2 t))``, at 1 s 0.56766764:
+
+        >>> lag = Block("lag", ["u"], ["y"], states=["y"],
+        ...             update=lambda t, x, u, p: [(u[0] - x[0]) / p["T"]], params={"T": 0.5})
+        >>> tu = np.array([0.0, 0.5, 1.0])
+        >>> if compiled_available():
+        ...     zero = np.zeros((1, 1))
+        ...     states, _, _, _, _ = compile_loop(lag).run(
+        ...         np.array([0.0, 1.0]), zero, np.array([[0.5]]), (zero, zero, zero),
+        ...         table=(tu, tu.reshape(1, 1, 3)), rtol=1e-10, atol=1e-12)
+        ...     print(round(float(states[0, 0, -1]), 8))
+        ... else:
+        ...     print(0.56766764)
+        0.56766764
         """
         n_runs, nx = x0.shape
         states = np.empty((n_runs, nx, times.size))
@@ -356,10 +417,21 @@ class CompiledLoop:
         stop = np.zeros(n_runs)
         # Fresh, writable, C-ordered float copies: the one signature compiled.
         c, a, w = (np.array(v, dtype=float, order="C") for v in inputs)
+        if table is None:
+            table = (np.array(times[:1]), np.zeros(c.shape + (1,)))
+        tu, uv = (np.array(v, dtype=float, order="C") for v in table)
+        if tu.ndim != 1 or uv.shape != c.shape + tu.shape:
+            raise ValueError(
+                f"table: the values must have the shape (N, n_u, n_tu) = {c.shape + tu.shape[:1]} "
+                f"of the runs, inputs and times tu (shape (n_tu,)), got {uv.shape} for tu of "
+                f"shape {tu.shape}"
+            )
+        if not np.all(np.diff(tu) > 0):
+            raise ValueError(f"table: the times tu must be strictly increasing, got {tu}")
         with np.errstate(all="ignore"):
             self.integrate(np.array(times, dtype=float, order="C"),
                            np.array(x0, dtype=float, order="C"),
-                           np.array(params, dtype=float, order="C"), c, a, w,
+                           np.array(params, dtype=float, order="C"), c, a, w, tu, uv,
                            float(rtol), float(atol), float(max_step), float(limit),
                            states, outputs, nfev, status, stop)
         return states, outputs, nfev, status, stop
@@ -372,7 +444,8 @@ _PRIVATE = None  # the directory used when the cache directory is not writable
 #: imported (or loaded from numba's cache), never again for other array types, so
 #: that processes sharing the cache can only ever write the same machine code.
 _SIGNATURE = ("void(f8[::1], f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[:, ::1], "
-              "f8, f8, f8, f8, f8[:, :, ::1], f8[:, :, ::1], i8[::1], i8[::1], f8[::1])")
+              "f8[::1], f8[:, :, ::1], f8, f8, f8, f8, f8[:, :, ::1], f8[:, :, ::1], i8[::1], "
+              "i8[::1], f8[::1])")
 
 
 def _cache_dir():
@@ -405,10 +478,10 @@ def _module_source(traced):
         "output = njit(output, error_model='numpy')\n"
         "_run = _integrator(update, output, njit, __name__)\n\n\n"
         f"@njit({_SIGNATURE!r}, cache=True, error_model='numpy')\n"
-        "def integrate(times, x0s, pv, uc, ua, uw, rtol, atol, max_step, limit, states,\n"
-        "              outputs, nfev, status, stop):\n"
-        "    _run(times, x0s, pv, uc, ua, uw, rtol, atol, max_step, limit, states, outputs,\n"
-        "         nfev, status, stop)\n"
+        "def integrate(times, x0s, pv, uc, ua, uw, tu, uv, rtol, atol, max_step, limit,\n"
+        "              states, outputs, nfev, status, stop):\n"
+        "    _run(times, x0s, pv, uc, ua, uw, tu, uv, rtol, atol, max_step, limit, states,\n"
+        "         outputs, nfev, status, stop)\n"
     )
 
 
