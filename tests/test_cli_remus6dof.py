@@ -179,7 +179,8 @@ def test_closed_form_offset_is_the_loops_equilibrium_at_every_kind_of_corner(stu
         x = np.array(op.states, dtype=float)
         x[STATES.index("psi")] = study.step + e_ss
         z_int = (g["k_theta"] * x[STATES.index("theta")] - delta_s) / g["ki_z"]
-        dx = loop.dynamics(0.0, np.append(x, z_int), [study.step, 0.0, P.X_prop, 0.0],
+        given = {"psi_d": study.step, "z_d": 0.0, "thrust": P.X_prop, "d": 0.0}
+        dx = loop.dynamics(0.0, np.append(x, z_int), [given[u] for u in loop.input_labels],
                            params=scaled)
         assert np.max(np.abs(np.delete(dx, [STATES.index("x"), STATES.index("y")]))) < 1e-9
     assert offsets.max() > 1.0 and offsets.min() < -1.0  # the box moves it both ways

@@ -480,7 +480,7 @@ def test_heading_step_on_6dof_matches_the_plane_up_to_the_roll_trim_offset(deg):
 
 
 def test_box_corners_run_as_one_batch_and_settle_on_their_own_trim_offsets():
-    from auv_control import remus6dof_loop
+    from auv_control import remus6dof_loop, trim_start
     from auv_control.studies.remus6dof import BOX_GROUPS
 
     step = np.radians(30.0)
@@ -504,9 +504,7 @@ def test_box_corners_run_as_one_batch_and_settle_on_their_own_trim_offsets():
     scaled = {name: getattr(P, name) * factors[k, j]
               for j, group in enumerate(res.groups) for name in BOX_GROUPS[group]}
     loop = remus6dof_loop(P, u0=trim["u"])
-    g = loop.params
-    z_int0 = (g["k_theta"] * trim["theta"] - trim["delta_s"]) / g["ki_z"]
-    x0 = [trim[s] for s in STATES] + [z_int0]
+    x0 = trim_start(loop, inputs={"thrust": P.X_prop}).states  # the study's start
     t = res.time[:4]
     one = simulate_remus6dof(loop, t, x0=x0, params=scaled,
                              inputs={"psi_d": step, "z_d": 0.0, "thrust": P.X_prop})

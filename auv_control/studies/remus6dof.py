@@ -17,8 +17,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .._validation import check_real
-from ..analysis.trim import remus6dof_trim
-from ..blocks.compose import batch_derivatives, compose
+from ..analysis.trim import remus6dof_trim, trim_start
+from ..blocks.compose import batch_derivatives
+from ..blocks.loop import closed_loop
 from ..blocks.protocol import block_of
 from ..controllers.remus6dof_autopilot import (
     remus6dof_depth_controller,
@@ -55,7 +56,12 @@ SOLVER = {**DEFAULT_SOLVER, "max_step": 0.05}
 def remus6dof_loop(
     params=None, model=None, u0=None, heading=None, depth=None, name="remus6dof_loop",
 ):
-    """Compose the 6-DOF REMUS, the interim heading autopilot and the depth PID by name.
+    """Join the 6-DOF REMUS, the interim heading autopilot and the depth PID by the loop rule.
+
+    :func:`closed_loop` of :func:`remus6dof_plant` and the two autopilots:
+    the rudder and the stern plane are driven, the thrust stays an input
+    (add :func:`remus6dof_speed_controller` and the actuators with
+    :func:`closed_loop` for a loop that holds the speed too).
 
     Parameters
     ----------
@@ -75,11 +81,12 @@ def remus6dof_loop(
 
     Returns
     -------
-    control.NonlinearIOSystem
-        Inputs ``psi_d`` [rad], ``z_d`` [m], ``thrust`` [N], ``d`` [N·m];
+    control.InterconnectedSystem
+        Inputs ``psi_d`` [rad], ``thrust`` [N], ``d`` [N·m], ``z_d`` [m];
         states ``remus6dof_u`` ... ``remus6dof_psi`` and ``depth_z_int``;
-        outputs the plant's states and the controllers' outputs
-        (``delta_r``, ``s``, ``e1``, ``delta_s``, ``e_z``).
+        outputs the plant's states (last first, as :func:`closed_loop`
+        orders them) and the controllers' outputs (``delta_r``, ``s``,
+        ``e1``, ``delta_s``, ``e_z``); its ``block`` is the composed loop.
 
     Raises
     ------
@@ -94,7 +101,7 @@ def remus6dof_loop(
     >>> from auv_control import remus6dof_loop
     >>> loop = remus6dof_loop()
     >>> loop.input_labels, loop.nstates
-    (['psi_d', 'z_d', 'thrust', 'd'], 13)
+    (['psi_d', 'thrust', 'd', 'z_d'], 13)
     """
     params = check_remus6dof("params", params)
     model = params if model is None else check_remus6dof("model", model)
@@ -103,12 +110,9 @@ def remus6dof_loop(
             raise TypeError(f"{label} must be a dict of gains, got {gains!r}")
     if u0 is None:
         u0 = float(remus6dof_trim(remus6dof_plant(model)).states[0])
-    blocks = [
-        block_of(remus6dof_plant(params)),
-        block_of(remus6dof_heading_controller(model, u0, **(heading or {}))),
-        block_of(remus6dof_depth_controller(model, **(depth or {}))),
-    ]
-    return compose(blocks, inplist=["psi_d", "z_d", "thrust", "d"], name=name).nlsys()
+    controllers = [remus6dof_heading_controller(model, u0, **(heading or {})),
+                   remus6dof_depth_controller(model, **(depth or {}))]
+    return closed_loop(remus6dof_plant(params), controllers, name=name)
 
 
 def simulate_remus6dof(system, T, x0=None, inputs=None, params=None, **solver_options):
@@ -275,21 +279,19 @@ def remus6dof_heading_step(step, T=60.0, dt=0.1, params=None, box=0.2, heading=N
     trim.update(delta_r=float(op.inputs[0]), delta_s=float(op.inputs[1]))
     u_trim = trim["u"]
     loop = remus6dof_loop(params, u0=u_trim, heading=heading, depth=depth)
-    gains = loop.params
-    # The depth integral starts where the PID's output equals the trim's stern plane.
-    z_int0 = (gains["k_theta"] * trim["theta"] - trim["delta_s"]) / gains["ki_z"] \
-        if gains["ki_z"] > 0 else 0.0
-    x0 = np.append(op.states, z_int0)
+    # The loop's own trim start for a heading 0: the plant at its trim with the heading at
+    # the law's steady offset, the depth integral where the PID gives the trim's stern plane.
+    start = trim_start(loop, inputs={"z_d": trim["z"], "thrust": params.X_prop})
+    x0 = start.states
     signals = {"psi_d": step, "z_d": trim["z"], "thrust": params.X_prop}
     resp = simulate_remus6dof(loop, times, x0=x0, inputs=signals)
     six = {k: resp.outputs[k] for k in ("psi", "phi", "theta", "z", "u", "r", "delta_r",
                                          "delta_s")}
 
-    plane_sys = compose(
-        [block_of(remus6dof_steering_plane(params, u_trim)),
-         block_of(remus6dof_heading_controller(params, u_trim, **(heading or {})))],
-        inplist=["psi_d", "d"], name="plane_loop",
-    ).nlsys()
+    plane_sys = closed_loop(
+        remus6dof_steering_plane(params, u_trim),
+        remus6dof_heading_controller(params, u_trim, **(heading or {})), name="plane_loop",
+    )
     # The plane starts from its own equilibrium (v = r = 0 with the rudder at zero), the
     # state a design on the plane assumes; the 6-DOF trim's small sway v* is not part of it.
     plane_x0 = [0.0, 0.0, 0.0]
@@ -307,7 +309,8 @@ def remus6dof_heading_step(step, T=60.0, dt=0.1, params=None, box=0.2, heading=N
                 scaled[name] = getattr(params, name) * factors[:, j]
         loop_block = block_of(loop)
         states = loop_block.states
-        inputs = [step, trim["z"], params.X_prop, 0.0]
+        given = {"psi_d": step, "z_d": trim["z"], "thrust": params.X_prop}
+        inputs = [given.get(u, 0.0) for u in loop_block.inputs]
         y = _batch(loop_block, n, x0, inputs, scaled, times)
         plane_block = block_of(plane_sys)
         yp = _batch(plane_block, n, plane_x0, [step, 0.0], scaled, times)
