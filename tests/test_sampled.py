@@ -65,12 +65,72 @@ def test_sampled_controller_rejects_bad_arguments(kwargs, error, match):
         sampled_controller(smc_controller(), **kwargs)
 
 
-def test_a_controller_that_is_not_a_block_is_refused():
-    tf = ct.tf2ss(ct.tf([1], [1, 1]), inputs="psi", outputs="tau", name="lag")
-    with pytest.raises(TypeError, match="controller must be a Block.*'lag'"):
-        sampled_controller(tf, 0.05)
-    with pytest.raises(TypeError, match="continuous controller written as a Block"):
-        simulate_sampled(steering_plant(), tf, 1.0, period=0.05)
+def _pi_law(t, x, u, p):
+    psi_d, r, psi = u
+    return [-20.0 * (psi - psi_d) - 30.0 * r - 5.0 * x[0]]
+
+
+def _pi_integral(t, x, u, p):
+    return [u[2] - u[0]]  # xi' = psi - psi_d
+
+
+def test_a_plain_continuous_python_control_controller_is_sampled_as_its_block_twin():
+    # A PI written with ct.nlsys (no Block behind it) runs through its own
+    # dynamics and output: the same forward Euler as the same law as a Block.
+    T = 0.05
+    labels = dict(inputs=["psi_d", "r", "psi"], outputs=["tau"], states=["xi"])
+    plain = ct.nlsys(_pi_integral, _pi_law, name="pi", **labels)
+    twin = Block("pi", update=_pi_integral, output=_pi_law, **labels)
+    a = simulate_sampled(steering_plant(), plain, 3.0, period=T, x0=[0, 0, 1.0], psi_d=0.2,
+                         delay=1)
+    b = simulate_sampled(steering_plant(), twin, 3.0, period=T, x0=[0, 0, 1.0], psi_d=0.2,
+                         delay=1)
+    assert a.state_labels == b.state_labels == ["auv_v", "auv_r", "auv_psi", "pi_xi",
+                                                "pi_tau_d1"]
+    np.testing.assert_allclose(a.outputs, b.outputs, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.states, b.states, rtol=0, atol=1e-12)
+    # xi_{k+1} = xi_k + T (psi_k - psi_d): forward Euler on the sampled error
+    s = a.samples
+    np.testing.assert_allclose(np.diff(s.states[0]), T * (s.inputs[2][:-1] - 0.2), atol=1e-15)
+    # a state-space controller too: one step of x + T (A x + B u), C x + D u
+    ss = ct.ss([[-2.0]], [[1.0]], [[3.0]], [[0.5]], inputs="psi", outputs="tau", name="lag")
+    step = sampled_controller(ss, T)
+    assert step.dt == T
+    np.testing.assert_allclose(step.dynamics(0.0, [0.4], [1.0]), [0.4 + T * (-0.8 + 1.0)])
+    np.testing.assert_allclose(step.output(0.0, [0.4], [1.0]), [1.2 + 0.5])
+    # the batch needs array equations
+    with pytest.raises(TypeError, match="controller must be a Block.*'pi'.*batch engine"):
+        simulate_sampled_batch(steering_plant(), plain, 1.0, period=T)
+
+
+def test_a_discrete_python_control_controller_takes_a_delay_in_sampled_controller():
+    # dt == period: its own difference equation, then the shift register
+    T = 0.05
+    pd = ct.nlsys(None, lambda t, x, u, p: [-20.0 * u[0]], inputs=["psi"], outputs=["tau"],
+                  dt=T, name="pd")
+    late = sampled_controller(pd, T, delay=2)
+    assert late.dt == T and late.state_labels == ["tau_d1", "tau_d2"]
+    x1 = late.dynamics(0.0, [0.0, 0.0], [0.5])
+    np.testing.assert_allclose(x1, [-10.0, 0.0])
+    np.testing.assert_allclose(late.output(0.0, x1, [0.0]), [0.0])
+    np.testing.assert_allclose(late.output(0.0, late.dynamics(0.0, x1, [0.0]), [0.0]), [-10.0])
+
+
+@pytest.mark.parametrize(("dt", "error", "match"), [
+    (0.02, ValueError, r"controller 'pd' is discrete with dt = 0\.02 s, but period = 0\.05 s"),
+    (None, ValueError, r"controller 'pd' has an unspecified timebase \(dt = None\)"),
+])
+def test_sampled_controller_refuses_another_timebase(dt, error, match):
+    pd = ct.nlsys(None, lambda t, x, u, p: [-u[0]], inputs=["psi"], outputs=["tau"], dt=dt,
+                  name="pd")
+    with pytest.raises(error, match=match):
+        sampled_controller(pd, 0.05)
+
+
+def test_sampled_controller_refuses_what_is_not_a_system():
+    with pytest.raises(TypeError, match="controller must be a Block or a python-control IO "
+                                        "system.*got str"):
+        sampled_controller("smc", 0.05)
 
 
 # -- the hybrid loop --------------------------------------------------------------------
@@ -117,8 +177,16 @@ def test_a_discrete_controller_with_another_dt_gets_a_clear_error():
     ctrl = sampled_controller(smc_controller(), 0.02)
     with pytest.raises(ValueError, match=r"dt = 0\.02 s, but period = 0\.05 s"):
         simulate_sampled(steering_plant(), ctrl, 1.0, period=0.05)
-    with pytest.raises(ValueError, match="already sampled"):
+    with pytest.raises(ValueError, match="delay = 1 given, but controller 'smc' is already "
+                                         "discrete"):
         simulate_sampled(steering_plant(), ctrl, 1.0, period=0.02, delay=1)
+    user = ct.nlsys(None, lambda t, x, u, p: [-u[0]], inputs=["psi"], outputs=["tau"],
+                    dt=0.05, name="user")
+    with pytest.raises(ValueError, match=r"controller 'user' is discrete with dt = 0\.05 s, "
+                                         r"but period = 0\.1 s"):
+        simulate_sampled(steering_plant(), user, 1.0, period=0.1)
+    with pytest.raises(ValueError, match="controller 'user' is already discrete"):
+        simulate_sampled(steering_plant(), user, 1.0, period=0.05, delay=2)
 
 
 def test_inputs_and_initial_state_are_checked_as_simulate_checks_them():
@@ -282,5 +350,7 @@ def test_a_python_control_actuator_gives_the_same_loop_as_a_block():
                          x0={"psi": 1.0}, actuator=lag)
     b = simulate_sampled(steering_plant(), smc_controller(), 2.0, period=0.05,
                          x0={"psi": 1.0}, actuator=block)
-    assert a.output_labels == b.output_labels == ["v", "r", "psi", "tau", "tau_c", "s", "e1"]
+    assert a.output_labels == b.output_labels == ["psi", "r", "v", "tau", "tau_c", "s", "e1"]
+    assert a.output_labels == ac.closed_loop(steering_plant(), smc_controller(),
+                                             actuator=lag).output_labels
     np.testing.assert_allclose(a.outputs, b.outputs, atol=1e-8)

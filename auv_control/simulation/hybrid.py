@@ -1,14 +1,21 @@
-"""The hybrid loop: a continuous plant integrated between the samples of a discrete controller.
+"""The hybrid loop: a continuous plant side integrated between the samples of a discrete
+controller side.
 
 The engine of :func:`simulate_sampled` and of the batched sampled loop
-(``sampled_batch.py``): the plant side (plant and actuator, composed as blocks
-or interconnected as python-control systems) and the controller side (ours,
-sampled by :func:`sampled_controller`, or a user's discrete system) as array
-functions, joined by the signal rule of :func:`closed_loop`.
+(``sampled_batch.py``). The parts are matched by :func:`loop_structure`, the
+rule of :func:`closed_loop`; the plant and its actuators become the plant
+side (composed as blocks, or interconnected as python-control systems), and
+the controllers the controller side: each one as its map of one sample (that
+of :func:`sampled_controller`: forward Euler on a continuous controller, its
+own difference equation for a discrete one), composed by the connections
+between them (a guidance block's ``psi_d`` feeds the heading autopilot inside
+the sample), then delayed as one. Both sides are array functions
+``(t, x, u, params)``.
 """
 
 import dataclasses
 import types
+from collections.abc import Sequence
 
 import control as ct
 import numpy as np
@@ -16,8 +23,8 @@ from scipy.integrate import solve_ivp
 
 from .._validation import check_names, check_real
 from ..blocks.compose import compose
-from ..blocks.loop import loop_structure
-from ..blocks.protocol import ModelRangeError, block_of
+from ..blocks.loop_rule import as_parts, loop_structure
+from ..blocks.protocol import Block, ModelRangeError, block_of
 from .response import (
     DEFAULT_SOLVER,
     DIVERGENCE_LIMIT,
@@ -29,7 +36,7 @@ from .response import (
     beyond_limit,
     given_inputs,
 )
-from .sampled import _check_delay, _check_period, sampled_controller
+from .sampled import _check_delay, _check_period, _columns, _SampledLaw, discrete_map
 
 __all__ = ["simulate_sampled"]
 
@@ -39,8 +46,10 @@ class _Side:
     """One side of the hybrid loop: names and ``(t, x, u, params)`` functions on arrays.
 
     ``x`` is a 2-D array (states x runs), ``u`` a list of entries of shape
-    (runs,); the plant's ``update`` is the derivative, the controller's the
-    next state. `names` are the state names in the response.
+    (runs,); the plant side's ``update`` is the derivative, the controller
+    side's the next state. `names` are the state names in the response
+    (``'<system>_<state>'``), `shorts` each system's own; `arrays` whether the
+    functions take a batch's arrays (blocks) or run one run at a time.
     """
 
     name: str
@@ -52,59 +61,92 @@ class _Side:
     params: dict
     names: tuple
     shorts: tuple
+    arrays: bool = True
 
 
-def _columns(function, n_out):
-    """Run a python-control function of one run on each column (run) of a batch."""
+@dataclasses.dataclass(frozen=True, eq=False)
+class _Wiring:
+    """Where every input of the two sides comes from, and what the loop outputs.
 
-    def run(t, x, u, p):
-        x = np.asarray(x, dtype=float)
-        u = np.asarray(np.broadcast_arrays(*u), dtype=float) if len(u) else np.zeros((0, 1))
-        n = x.shape[1] if x.ndim == 2 else u.shape[1] if u.ndim == 2 else 1
-        x = x.reshape(-1, n) if x.size else np.zeros((0, n))
-        u = u.reshape(-1, n) if u.size else np.zeros((0, n))
-        out = np.empty((n_out, n))
-        for j in range(n):
-            out[:, j] = np.asarray(function(t, x[:, j], u[:, j], p), dtype=float).reshape(-1)
-        return list(out)
+    `drives` maps a plant-side input to the controller-side output held on
+    it, `measured` a controller-side input to the plant-side output sampled
+    into it; `side_free` and `ctrl_free` map the other inputs to the loop
+    input that feeds them. `inputs` and `labels` are the loop's input and
+    output names (those of :func:`closed_loop`); `outputs` says for each loop
+    output whether it is a plant-side output (True, index) or a held
+    controller-side one (False, index); `sample_inputs` lists, one per signal
+    name, the controller-side inputs recorded at the samples.
+    """
 
-    return run
+    drives: dict
+    measured: dict
+    side_free: dict
+    ctrl_free: dict
+    inputs: tuple
+    outputs: tuple
+    labels: tuple
+    sample_inputs: tuple
 
 
-def _plant_side(plant, actuator):
-    systems = [plant] if actuator is None else [plant, actuator]
-    arguments = ("plant",) if actuator is None else ("plant", "actuator")
-    for argument, system in zip(arguments, systems, strict=True):
-        if not isinstance(system, ct.InputOutputSystem) and not hasattr(system, "update"):
-            raise TypeError(
-                f"{argument} must be a python-control IO system or a Block, "
-                f"got {type(system).__name__}"
-            )
-        if isinstance(system, ct.InputOutputSystem) and not ct.isctime(system, strict=True):
-            raise ValueError(f"{argument} {system.name!r} must be continuous-time (dt = 0)")
+def _arguments(value, parts, argument):
+    """The argument's name of each part: `argument`, or ``argument[i]`` for a sequence."""
+    if isinstance(value, Sequence) and not isinstance(value, str):
+        return [f"{argument}[{i}]" for i in range(len(parts))]
+    return [argument] * len(parts)
+
+
+def _inputs(system):
+    return list(system.inputs) if isinstance(system, Block) else list(system.input_labels)
+
+
+def _within(connections, names):
+    """The connections whose destination and source are both systems of `names`."""
+    return [[d, s] for d, s in connections
+            if d.split(".", 1)[0] in names and s.split(".", 1)[0] in names]
+
+
+def _free(systems, names, internal):
+    """``'system.input'`` of every input of `systems` that no connection in `internal` drives."""
+    driven = {d for d, _ in internal}
+    return [f"{n}.{u}" for n, s in zip(names, systems, strict=True) for u in _inputs(s)
+            if f"{n}.{u}" not in driven]
+
+
+def _plant_side(structure, n_actuators):
+    """The plant and its actuators joined by the rule.
+
+    Returns ``'system.input'`` of each of the side's inputs, ``'system.output'``
+    of each of its outputs, and the side.
+    """
+    systems = structure.systems[: 1 + n_actuators]
+    names = [structure.plant, *structure.actuators]
+    internal = _within(structure.connections, names)
+    free = _free(systems, names, internal)
+    outlist = [o for o in structure.outlist if o.split(".", 1)[0] in names]
+    outputs = [structure.output_of(o) for o in outlist]
+    labels = [f"u[{k}]" for k in range(len(free))]  # positions: the names live in `free`
     try:
         blocks = [block_of(s) for s in systems]
     except TypeError:
         blocks = None
     if blocks is not None:
-        loop = compose(blocks, name="plant_side")
+        loop = compose(blocks, connections=internal, inplist=free, inputs=labels,
+                       outlist=outlist, outputs=outputs, name="plant_side")
+        update, check = loop.update, loop.check
+        if check is not None:  # the blocks' range checks, before the equations
+
+            def update(t, x, u, p, _update=loop.update):
+                check(t, x, u, p)
+                return _update(t, x, u, p)
+
         shorts = tuple(s for b in blocks for s in b.states)
-        return _Side(loop.name, loop.inputs, loop.outputs, loop.states, loop.update,
-                     loop.outputs_of, dict(loop.params), loop.states, shorts)
-    systems = [s if isinstance(s, ct.InputOutputSystem) else s.nlsys() for s in systems]
-    if actuator is None:
-        system = systems[0]
-    else:
-        pl, act = systems
-        inputs = list(act.input_labels) + [
-            u for u in pl.input_labels if u not in act.output_labels
-        ]
-        outputs = list(pl.output_labels) + list(act.output_labels)
-        system = ct.interconnect(systems, inplist=inputs, inputs=inputs, outlist=outputs,
-                                 outputs=outputs, name="plant_side")
-    subsystems = getattr(system, "syslist", [system])
-    names = tuple(f"{sub.name}_{s}" for sub in subsystems for s in sub.state_labels)
-    shorts = tuple(s for sub in subsystems for s in sub.state_labels)
+        return free, outlist, _Side(loop.name, loop.inputs, loop.outputs, loop.states, update,
+                           loop.outputs_of, dict(loop.params), loop.states, shorts)
+    systems = [s.nlsys() if isinstance(s, Block) else s for s in systems]
+    system = ct.interconnect(systems, connections=internal or False, inplist=free,
+                             inputs=labels, outlist=outlist, outputs=outputs,
+                             name="plant_side")
+    shorts = tuple(s for sub in system.syslist for s in sub.state_labels)
     p = dict(system.params)
 
     def update(t, x, u, params):
@@ -115,88 +157,89 @@ def _plant_side(plant, actuator):
         return _columns(lambda t, x, u, q: system.output(t, x, u, q), system.noutputs)(
             t, x, u, {k: v for k, v in params.items() if k in p})
 
-    return _Side(system.name, tuple(system.input_labels), tuple(system.output_labels),
-                 tuple(system.state_labels), update, output, p, names, shorts)
+    states = tuple(system.state_labels)
+    return free, outlist, _Side(system.name, tuple(system.input_labels),
+                                tuple(system.output_labels), states, update, output, p, states,
+                                shorts)
 
 
-def _controller_side(controller, period, delay):
-    """The discrete controller: ours (sampled here) or a user's discrete system."""
-    if isinstance(controller, ct.InputOutputSystem) and ct.isdtime(controller, strict=True):
-        law = getattr(controller, "sampled", None)
-        if controller.dt is not True and not np.isclose(controller.dt, period, rtol=1e-12,
-                                                           atol=0.0):
-            raise ValueError(
-                f"controller {controller.name!r} is discrete with dt = {controller.dt!r} s, "
-                f"but period = {period!r} s; build it with dt = period, or pass the "
-                "continuous controller and let simulate_sampled sample it"
-            )
-        if delay and law is None:
-            raise ValueError(
-                f"delay = {delay} with the discrete controller {controller.name!r}: a "
-                "delay is added only when sampling a continuous controller; build the "
-                "delay into your discrete system, or pass delay=0"
-            )
-        if delay:
-            raise ValueError(
-                f"delay = {delay} given, but controller {controller.name!r} is already "
-                "sampled (sampled_controller(..., delay=...)); give the delay once"
-            )
-    else:
-        if isinstance(controller, ct.InputOutputSystem) and not ct.isctime(
-            controller, strict=True
-        ):
-            raise ValueError(
-                f"controller {controller.name!r} has an unspecified timebase "
-                f"(dt = {controller.dt!r}); give it dt = 0 or dt = period"
-            )
-        try:
-            controller = sampled_controller(controller, period, delay=delay)
-        except TypeError:
-            raise TypeError(
-                "controller must be a continuous controller written as a Block "
-                "(smc_controller(), ismc_controller(), a Block or its nlsys()), or a "
-                f"discrete python-control system with dt = period; got "
-                f"{type(controller).__name__}"
-                + (f" {controller.name!r}" if isinstance(controller, ct.InputOutputSystem)
-                   else "")
-            ) from None
-        law = controller.sampled
-    name = controller.name
-    if law is not None:
-        update, output, states = law.step, law.output, law.states
-        params = dict(law.block.params)
-    else:
-        def update(t, x, u, p, _c=controller):
-            return _columns(lambda t, x, u, q: _c.dynamics(t, x, u, q), _c.nstates)(
-                t, x, u, {k: v for k, v in p.items() if k in _c.params})
+def _controller_side(structure, controllers, arguments, period, delay):
+    """The controllers as one discrete system, run at the samples.
 
-        def output(t, x, u, p, _c=controller):
-            return _columns(lambda t, x, u, q: _c.output(t, x, u, q), _c.noutputs)(
-                t, x, u, {k: v for k, v in p.items() if k in _c.params})
+    Returns ``'system.input'`` of each of the side's inputs, ``'system.output'``
+    of each of its outputs, and the side.
+    """
+    maps, sampled, arrays = zip(*(discrete_map(c, period, a)
+                                  for c, a in zip(controllers, arguments, strict=True)),
+                                strict=True)
+    for controller, argument, already in zip(controllers, arguments, sampled, strict=True):
+        if delay and already:
+            raise ValueError(
+                f"delay = {delay} given, but {argument} {controller.name!r} is already "
+                "discrete (a sampled_controller, or a system with dt = period); give the "
+                "delay once: build it into that system, or pass delay=0"
+            )
+    names = list(structure.controllers)
+    maps = [dataclasses.replace(m, name=n) for m, n in zip(maps, names, strict=True)]
+    internal = _within(structure.connections, names)
+    free = _free(maps, names, internal)
+    own = [y for m in maps for y in m.outputs]
+    outlist = [f"{m.name}.{y}" for m in maps for y in m.outputs]
+    outputs = [y if own.count(y) == 1 else f"{m.name}_{y}" for m in maps for y in m.outputs]
+    name = names[0] if len(maps) == 1 else "_".join(names)
+    side = compose(maps, connections=internal, inplist=free,
+                   inputs=[f"u[{k}]" for k in range(len(free))], outlist=outlist,
+                   outputs=outputs, name=name)
+    law = _SampledLaw(side, delay, all(arrays))
+    buffer = [(m.name, y) for m in maps for y in m.outputs]
+    lagged = range(1, delay + 1)
+    full = tuple(side.states) + tuple(f"{n}_{y}_d{j}" for j in lagged for n, y in buffer)
+    shorts = tuple(s for m in maps for s in m.states) + tuple(
+        f"{y}_d{j}" for j in lagged for _, y in buffer)
+    return free, outlist, _Side(name, side.inputs, side.outputs, full, law.step, law.output,
+                                dict(side.params), full, shorts, law.arrays)
 
-        states, params = tuple(controller.state_labels), dict(controller.params)
-    return controller, _Side(
-        name, tuple(controller.input_labels), tuple(controller.output_labels), states,
-        update, output, params, tuple(f"{name}_{s}" for s in states), states,
+
+def _sides(plant, controller, actuator, period, delay):
+    """Check and match the parts; return the plant side, the controller side and the wiring."""
+    if not isinstance(plant, (ct.InputOutputSystem, Block)):
+        raise TypeError(
+            f"plant must be a python-control IO system or a Block, got {type(plant).__name__}"
+        )
+    controllers = as_parts(controller, "controller", required=True)
+    actuators = as_parts(actuator, "actuator")
+    for argument, system in [("plant", plant)] + list(
+            zip(_arguments(actuator, actuators, "actuator"), actuators, strict=True)):
+        if isinstance(system, ct.InputOutputSystem) and not ct.isctime(system, strict=True):
+            raise ValueError(f"{argument} {system.name!r} must be continuous-time (dt = 0)")
+    structure = loop_structure(plant, controllers, actuators)
+    side_specs, side_outlist, side = _plant_side(structure, len(actuators))
+    ctrl_specs, ctrl_outlist, ctrl = _controller_side(
+        structure, controllers, _arguments(controller, controllers, "controller"), period,
+        delay)
+
+    source = dict(structure.connections)
+    fed = {}  # 'system.input' -> the loop input that feeds it
+    for name, entry in zip(structure.inputs, structure.inplist, strict=True):
+        for spec in [entry] if isinstance(entry, str) else entry:
+            fed[spec] = name
+    side_out = {o: i for i, o in enumerate(side_outlist)}
+    ctrl_out = {o: j for j, o in enumerate(ctrl_outlist)}
+    first = {}
+    for j, spec in enumerate(ctrl_specs):
+        first.setdefault(spec.split(".", 1)[1], j)
+    wiring = _Wiring(
+        drives={i: ctrl_out[source[s]] for i, s in enumerate(side_specs) if s in source},
+        measured={j: side_out[source[s]] for j, s in enumerate(ctrl_specs) if s in source},
+        side_free={i: fed[s] for i, s in enumerate(side_specs) if s not in source},
+        ctrl_free={j: fed[s] for j, s in enumerate(ctrl_specs) if s not in source},
+        inputs=tuple(structure.inputs),
+        outputs=tuple((True, side_out[o]) if o in side_out else (False, ctrl_out[o])
+                      for o in structure.outlist),
+        labels=tuple(structure.outputs),
+        sample_inputs=tuple(first.items()),
     )
-
-
-def _wiring(side, ctrl, plant, controller, actuator):
-    """Which controller output drives which input of the plant side, and where each
-    controller input comes from: the signal rule of :func:`closed_loop`, which
-    ``loop_structure`` checks and resolves."""
-    structure = loop_structure(plant, controller, actuator)
-    source = structure.command_source.split(".", 1)[1]
-    if actuator is None:
-        target = structure.command
-    else:
-        target = (actuator.input_labels if isinstance(actuator, ct.InputOutputSystem)
-                  else list(actuator.inputs))[0]
-    drives = {side.inputs.index(target): ctrl.outputs.index(source)}
-    measured = {j: side.outputs.index(u) for j, u in enumerate(ctrl.inputs) if u in side.outputs}
-    external = [u for j, u in enumerate(ctrl.inputs) if j not in measured]
-    external += [u for i, u in enumerate(side.inputs) if i not in drives and u not in external]
-    return drives, measured, external
+    return side, ctrl, wiring
 
 
 def _signal(name, value, times):
@@ -232,7 +275,6 @@ def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, option
     the number of right-hand-side evaluations. `first` is the index of the
     first run in a chunked batch (errors name runs by their index there)."""
     named = n_runs > 1 or first is not None
-    drives, measured, external = wiring
     samples = _sample_times(times[0], times[-1], period)
     nxp, nxc, n_t = len(side.states), len(ctrl.states), times.size
     ny = len(ctrl.outputs)
@@ -250,12 +292,16 @@ def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, option
     bounds = np.append(samples[1:], times[-1])
     done, nfev = 0, 0  # output times assigned so far, RHS evaluations
     diverged = _divergence_event(limit)
+    free = [(i, signals[name]) for i, name in wiring.side_free.items()]
     for k, tk in enumerate(samples):
+        for i, f in free:
+            plant_inputs[i] = f(tk)
         y = side.output(tk, xp, plant_inputs, params)
         u = [None] * len(ctrl.inputs)
-        for j, name in enumerate(ctrl.inputs):
-            value = y[measured[j]] if j in measured else signals[name](tk)
-            u[j] = np.broadcast_to(np.asarray(value, dtype=float), (n_runs,))
+        for j, i in wiring.measured.items():
+            u[j] = np.broadcast_to(np.asarray(y[i], dtype=float), (n_runs,))
+        for j, name in wiring.ctrl_free.items():
+            u[j] = np.broadcast_to(np.asarray(signals[name](tk), dtype=float), (n_runs,))
         cmd = [np.broadcast_to(np.asarray(v, dtype=float), (n_runs,)).copy()
                for v in ctrl.output(tk, xc, u, params)]
         if np.any(beyond_limit(cmd, limit)):
@@ -272,11 +318,10 @@ def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, option
         if nxc:
             xc = np.array([np.broadcast_to(np.asarray(v, dtype=float), (n_runs,))
                            for v in ctrl.update(tk, xc, u, params)]).reshape(nxc, n_runs)
-        for i, j in drives.items():
+        for i, j in wiring.drives.items():
             plant_inputs[i] = cmd[j]
-        free = [(i, signals[name]) for i, name in enumerate(side.inputs) if i not in drives]
 
-        def rhs(t, yv, free=free):
+        def rhs(t, yv):
             u = list(plant_inputs)
             for i, f in free:
                 u[i] = f(t)
@@ -337,37 +382,51 @@ def simulate_sampled(
     plant, controller, T, *, period, delay=0, psi_d=None, d=None, x0=None, params=None,
     actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, **solver_options,
 ):
-    r"""Simulate a continuous plant under a sampled controller: the hybrid loop.
+    r"""Simulate a continuous plant under sampled controllers: the hybrid loop.
 
-    At each sample ``t_k = t_0 + k T`` the plant's outputs are measured, the
-    controller computes its outputs from them (and from the reference at
-    ``t_k``) and advances its state; the outputs that drive the plant are held
-    until ``t_{k+1}``, over which the plant (with the actuator, if any) is
-    integrated by ``scipy.integrate.solve_ivp`` with the held command and the
-    disturbance evaluated continuously. Signals are matched by name, as
-    ``interconnect`` does: a controller output drives the plant (or
-    actuator) input of the same name, or an actuator's command ``<name>_c``;
-    a controller input is the plant output of the same name, or an external
-    input (``psi_d``, ...).
+    At each sample ``t_k = t_0 + k T`` the plant's (and actuators') outputs
+    are measured, the controllers compute their outputs from them (and from
+    the references at ``t_k``) and advance their states; the outputs that
+    drive the plant or its actuators are held until ``t_{k+1}``, over which
+    the plant and its actuators are integrated by ``scipy.integrate.solve_ivp``
+    with the held commands and the disturbances evaluated continuously.
+
+    The parts are joined by the rule of :func:`closed_loop` (its module
+    :mod:`auv_control.blocks.loop` states it): a controller output named like
+    a plant input ``u``, or ``u_c``, drives it (through the actuator whose
+    output ``u`` is); one named like another controller's input feeds it; a
+    controller input named like a plant or actuator output is that
+    measurement; what nothing drives is an input of the loop. Several
+    controllers form one sampled computer: all of them run at every sample,
+    in the order of their connections (a guidance block's ``psi_d`` reaches
+    the heading autopilot within the same sample), and the whole computer's
+    outputs share `delay`. The outputs, inputs and states are named and
+    ordered as those of ``closed_loop(plant, controller, actuators=actuator)``.
 
     Parameters
     ----------
     plant : control.NonlinearIOSystem or Block
-        The continuous plant, such as :func:`steering_plant` (any
-        python-control IO system with ``dt = 0``).
-    controller : control.NonlinearIOSystem or Block
-        A continuous controller of ours or a user's block (sampled here with
-        `period` and `delay`, see :func:`sampled_controller`), or a discrete
+        The continuous plant, such as :func:`steering_plant` or
+        :func:`remus6dof_plant` (any python-control IO system with ``dt = 0``).
+    controller : control.NonlinearIOSystem, Block, or sequence of them
+        One controller, or several, guidance first, then the autopilots
+        (heading, depth, speed). Each is sampled as :func:`sampled_controller`
+        samples it: a controller of ours or a user's :class:`Block` (forward
+        Euler on its states), a plain continuous python-control system
+        (``ct.nlsys``, ``ct.ss``: the same, through its own ``dynamics`` and
+        ``output``, one run at a time), or, run as it is, a discrete
         python-control system with ``dt == period`` (a
-        :func:`sampled_controller`, or a user's ``ct.nlsys(..., dt=period)``).
+        :func:`sampled_controller`, or a user's ``ct.nlsys(..., dt=period)``);
+        another ``dt`` is refused.
     T : array_like or float
         Output times [s], strictly increasing; a number is the final time,
         sampled every 0.01 s from 0. The first sample is at ``T[0]``.
     period : float
         Sampling period [s], > 0.
     delay : int, optional
-        Computation delay in whole samples, >= 0 (default 0); only for a
-        continuous controller.
+        Computation delay in whole samples, >= 0 (default 0): every
+        controller output is the one computed `delay` samples earlier (zero
+        before). Only when no controller is discrete already.
     psi_d : float, array_like or callable, optional
         Desired heading [rad] (a number, one value per time in `T`, or a
         callable of ``t``), read by the controller at the samples. Default 0.
@@ -376,16 +435,17 @@ def simulate_sampled(
         continuously. Default 0.
     x0 : array_like or dict, optional
         Initial state: a sequence of the leading states (plant first, then
-        actuator, then controller; the rest 0), or a dict by full name
-        (``'auv_psi'``, ``'smc_z'``) or unambiguous short name (``'psi'``).
+        the actuators, then the controllers; the rest 0), or a dict by full
+        name (``'auv_psi'``, ``'ismc_z'``) or unambiguous short name
+        (``'psi'``).
     params : dict, optional
         Parameter values by name (plant coefficients, gains), checked as
         :func:`simulate` checks them.
-    actuator : control.NonlinearIOSystem or Block, optional
-        A continuous actuator spliced between controller and plant: its
-        outputs drive the plant's inputs of the same name.
+    actuator : control.NonlinearIOSystem, Block, or sequence of them, optional
+        Continuous actuators (each one command in, one plant input out, such
+        as :func:`rudder_actuator`), on the plant side: integrated with it.
     inputs : dict, optional
-        Any other external input by name, as `psi_d`.
+        Any other loop input by name (``'z_d'``, ``'u_d'``, ...), as `psi_d`.
     limit : float, optional
         Divergence bound, > 0 (default 1e6, that of :func:`simulate`): the
         integration stops when a state passes it, and so does a command.
@@ -396,41 +456,54 @@ def simulate_sampled(
     Returns
     -------
     control.TimeResponseData
-        On the times `T`: ``outputs`` the plant's (and actuator's) outputs,
-        then the controller's held outputs (an output named like a plant
-        output gets the suffix ``'_c'``: with an actuator of output ``tau``
-        the commanded moment is ``'tau_c'``); ``states`` the plant's, the
-        actuator's, then the controller's (held between samples), named
-        ``'<system>_<state>'``; ``inputs`` the external inputs; ``params``
-        every parameter value of the run. Attribute ``samples``: a
-        ``TimeResponseData`` of the controller at the sample instants (its
-        inputs, held outputs and states there); ``period`` and ``delay``.
+        On the times `T`, in the order and with the names of
+        :func:`closed_loop`'s: ``outputs`` the plant's outputs last first
+        (``psi, r, v``), each actuator's output, then every controller's
+        outputs, held (a name already taken is ``<name>_c`` for a single
+        controller, ``<controller>_<name>`` for several: with an actuator of
+        output ``tau`` the commanded moment is ``'tau_c'``); ``inputs`` the
+        loop's inputs (``psi_d`` first); ``states`` the plant's, the
+        actuators', then the controllers' (held between samples), named
+        ``'<system>_<state>'``, then, with a delay, the held outputs
+        ``'<controller>_<output>_d<j>'``; ``params`` every parameter value
+        of the run. Attribute ``samples``: a ``TimeResponseData`` of the
+        controllers at the sample instants, their inputs (one per signal
+        name), outputs and states there (with a delay, the held outputs
+        ``'<output>_d<j>'``), by the controllers' own names, prefixed
+        ``'<controller>_'`` where two controllers share one (the names of
+        ``sampled_controller(controller).state_labels`` for one); ``period``
+        and ``delay``.
 
     Raises
     ------
     TypeError
-        If `plant` or `controller` is of the wrong kind (a continuous
-        controller not written as a block), or an argument has the wrong type.
+        If `plant`, `actuator` or `controller` (or an entry of a sequence) is
+        of the wrong kind, or an argument has the wrong type.
     ValueError
-        If `period` is not > 0, `delay` is not a whole number >= 0, a discrete
-        controller's ``dt`` differs from `period`, no controller output drives
-        the plant, an input is unknown, or `x0` / `params` are invalid.
+        If `period` is not > 0, `delay` is not a whole number >= 0 or is
+        given with a controller that is discrete already, a discrete
+        controller's ``dt`` differs from `period` (the message names the
+        argument, its ``dt`` and the period), the parts do not join by the
+        rule of :func:`closed_loop` (its messages), an input is unknown, or
+        `x0` / `params` are invalid.
     SimulationError
         If the integration fails or the state becomes non-finite.
 
     See Also
     --------
-    sampled_controller, simulate, simulate_sampled_batch
+    sampled_controller, closed_loop, simulate, simulate_sampled_batch
 
     Examples
     --------
     The paper's SMC run by a 20 Hz computer, from 1 rad off:
 
-    >>> from auv_control import simulate_sampled, smc_controller, steering_plant
+    >>> from auv_control import closed_loop, simulate_sampled, smc_controller, steering_plant
     >>> resp = simulate_sampled(steering_plant(), smc_controller(), 10.0, period=0.05,
     ...                         x0={"psi": 1.0})
     >>> resp.output_labels
-    ['v', 'r', 'psi', 'tau', 's', 'e1']
+    ['psi', 'r', 'v', 'tau', 's', 'e1']
+    >>> resp.output_labels == closed_loop(steering_plant(), smc_controller()).output_labels
+    True
     >>> abs(float(resp.outputs["psi"][-1])) < 1e-3, resp.samples.time[:3]
     (True, array([0.  , 0.05, 0.1 ]))
 
@@ -442,15 +515,24 @@ def simulate_sampled(
     >>> resp = simulate_sampled(steering_plant(), pd, 10.0, period=0.05, x0=[0, 0, 1.0])
     >>> abs(float(resp.outputs["psi"][-1])) < 0.05
     True
+
+    A guidance block in front of the SMC, both run at the samples: it turns a
+    course ``chi_d`` into the heading ``psi_d`` the SMC reads.
+
+    >>> from auv_control import Block
+    >>> guide = Block("guide", inputs=["chi_d"], outputs=["psi_d"],
+    ...               output=lambda t, x, u, p: [u[0]])
+    >>> resp = simulate_sampled(steering_plant(), [guide, smc_controller()], 1.0,
+    ...                         period=0.05, inputs={"chi_d": 0.5})
+    >>> resp.input_labels, resp.samples.output_labels
+    (['chi_d', 'd'], ['psi_d', 'tau', 's', 'e1'])
     """
     period = _check_period(period)
     delay = _check_delay(delay)
     limit = check_real("limit", limit, positive=True)
     times = _time_vector(T)
-    side = _plant_side(plant, actuator)
-    controller, ctrl = _controller_side(controller, period, delay)
-    wiring = _wiring(side, ctrl, plant, controller, actuator)
-    signals = _signals(given_inputs(psi_d, d, inputs), wiring[2], times)
+    side, ctrl, wiring = _sides(plant, controller, actuator, period, delay)
+    signals = _signals(given_inputs(psi_d, d, inputs), wiring.inputs, times)
 
     names = side.names + ctrl.names
     shorts = side.shorts + ctrl.shorts
@@ -475,17 +557,15 @@ def simulate_sampled(
 
 def _response(side, ctrl, wiring, times, signals, states, held, cstates, cinputs, samples,
               run_params, period, delay):
-    drives, _, external = wiring
     # The sample in force at each output time (right-continuous hold).
     index = np.clip(np.searchsorted(samples, times * (1 + 1e-12) + 1e-12, side="right") - 1,
                     0, samples.size - 1)
     commands = held[:, index]
-    plant_u = [np.zeros(times.size) for _ in side.inputs]
-    for i, j in drives.items():
+    plant_u = [None] * len(side.inputs)
+    for i, j in wiring.drives.items():
         plant_u[i] = commands[j]
-    for i, name in enumerate(side.inputs):
-        if i not in drives:
-            plant_u[i] = np.array([signals[name](t) for t in times])
+    for i, name in wiring.side_free.items():
+        plant_u[i] = np.array([signals[name](t) for t in times])
     y = np.array([np.broadcast_to(np.asarray(v, dtype=float), times.shape) for v in
                   side.output(times, states, plant_u, run_params)]).reshape(-1, times.size)
     if not (np.all(np.isfinite(states)) and np.all(np.isfinite(y)) and
@@ -497,22 +577,22 @@ def _response(side, ctrl, wiring, times, signals, states, held, cstates, cinputs
             dict(zip(side.names, states[:, k].tolist(), strict=True)),
             hint="the loop diverged; check period, params and gains",
         )
-    out_labels = list(side.outputs) + [
-        f"{o}_c" if o in side.outputs else o for o in ctrl.outputs
-    ]
-    if len(set(out_labels)) != len(out_labels):
-        raise ValueError(f"the sampled loop's outputs repeat a name: {out_labels}")
-    ext = np.array([[signals[name](t) for t in times] for name in external]).reshape(
-        len(external), times.size)
+    outputs = np.array([y[i] if plant else commands[i] for plant, i in wiring.outputs])
+    ext = np.array([[signals[name](t) for t in times] for name in wiring.inputs]).reshape(
+        len(wiring.inputs), times.size)
     resp = ct.TimeResponseData(
-        times, np.vstack([y, commands]), np.vstack([states, cstates[:, index]]), ext,
-        output_labels=out_labels, state_labels=list(side.names + ctrl.names),
-        input_labels=list(external), sysname=f"{ctrl.name}_sampled_loop",
+        times, outputs, np.vstack([states, cstates[:, index]]), ext,
+        output_labels=list(wiring.labels), state_labels=list(side.names + ctrl.names),
+        input_labels=list(wiring.inputs), sysname=f"{ctrl.name}_sampled_loop",
         params=dict(run_params),
     )
+    # The computer's own names, prefixed '<controller>_' where two controllers share one.
+    own = [s if ctrl.shorts.count(s) == 1 else full
+           for s, full in zip(ctrl.shorts, ctrl.names, strict=True)]
     resp.samples = ct.TimeResponseData(
-        samples, held, cstates, cinputs, output_labels=list(ctrl.outputs),
-        state_labels=list(ctrl.states), input_labels=list(ctrl.inputs), sysname=ctrl.name,
+        samples, held, cstates, cinputs[[j for _, j in wiring.sample_inputs]],
+        output_labels=list(ctrl.outputs), state_labels=own,
+        input_labels=[name for name, _ in wiring.sample_inputs], sysname=ctrl.name,
         params=dict(run_params),
     )
     resp.params = dict(run_params)

@@ -8,10 +8,13 @@ loop: ``interconnect`` refuses a continuous plant with a discrete controller
 system. This module gives
 
 - :func:`sampled_controller`: any controller written as a :class:`Block` (the
-  SMC, the ISMC, a user's block) as a discrete-time python-control system
-  (``dt = period``), with ``delay`` whole samples of computation delay;
-- :func:`simulate_sampled`: the hybrid loop, the continuous plant integrated
-  accurately between the samples with the held command;
+  SMC, the ISMC, a user's block), or a continuous python-control system, as a
+  discrete-time python-control system (``dt = period``), with ``delay`` whole
+  samples of computation delay;
+- :func:`simulate_sampled`: the hybrid loop of a plant, its actuators and its
+  controllers (one or several, guidance first, joined by the rule of
+  :func:`closed_loop`), the plant side integrated accurately between the
+  samples with the held commands;
 - :func:`simulate_sampled_batch`: ``N`` such loops at once, over blocks.
 
 The discretisation of a controller with states (the ISMC's integral ``z``)
@@ -30,15 +33,19 @@ what an embedded integrator does. For a controller state with its own dynamics
 (a filter, ``f = A x + B u``) it is first-order accurate and stable only while
 ``T |lambda| < 2`` for its eigenvalues ``lambda``; sample such a controller
 faster than its own dynamics, or write it as a discrete system yourself (a
-``ct.nlsys(..., dt=T)`` runs in :func:`simulate_sampled` too).
+``ct.nlsys(..., dt=T)`` with ``T`` the period runs in :func:`simulate_sampled`
+too, by its own difference equation; another ``dt`` is refused).
 """
+
 import dataclasses
 import numbers
 
 import control as ct
+import numpy as np
 
 from .._validation import check_name, check_real
-from ..blocks.protocol import block_of
+from ..blocks.loop_rule import _feedthrough
+from ..blocks.protocol import Block, block_of
 
 __all__ = ["sampled_controller"]
 
@@ -58,43 +65,168 @@ def _check_delay(delay):
     return int(delay)
 
 
+def _columns(function, n_out):
+    """Run a python-control function of one run on each column (run) of a batch.
+
+    ``x`` is a 2-D array (states x runs) and ``u`` a list of arrays of shape
+    (runs,), and then it returns `n_out` arrays of shape (runs,); or ``x`` and
+    ``u`` are one run's (1-D, numbers), and then it returns `n_out` numbers.
+    """
+
+    def run(t, x, u, p):
+        x = np.asarray(x, dtype=float)
+        u = np.asarray(np.broadcast_arrays(*u), dtype=float) if len(u) else np.zeros(0)
+        n = x.shape[1] if x.ndim == 2 else u.shape[1] if u.ndim == 2 else 1
+        one = x.ndim < 2 and u.ndim < 2
+        x = x.reshape(-1, n) if x.size else np.zeros((0, n))
+        u = u.reshape(-1, n) if u.size else np.zeros((0, n))
+        out = np.empty((n_out, n))
+        for j in range(n):
+            out[:, j] = np.asarray(function(t, x[:, j], u[:, j], p), dtype=float).reshape(-1)
+        return out[:, 0].tolist() if one else list(out)
+
+    return run
+
+
+def _euler(block, period):
+    """A continuous block as the map of one sample: ``x_{k+1} = x_k + T f(t_k, x_k, u_k)``.
+
+    A block returned by this function (and by :func:`_system_map`) is a
+    *discrete map*: its ``update`` gives the next state, not a derivative.
+    """
+    if not block.states:
+        return block
+    n, update, check = len(block.states), block.update, block.check
+
+    def step(t, x, u, p):
+        if check is not None:
+            check(t, x, u, p)
+        dx = update(t, x, u, p)
+        return [x[i] + period * dx[i] for i in range(n)]  # forward Euler
+
+    return dataclasses.replace(block, update=step, check=None)
+
+
+def _system_map(system, period):
+    """A python-control system as the map of one sample, run by run.
+
+    Discrete (`period` None): its own difference equation; continuous:
+    forward Euler on its ``dynamics``. Its outputs are its ``output``.
+    """
+    own = dict(system.params)
+    n = system.nstates
+
+    def mine(p):  # None without parameters: a StateSpace warns at any params
+        return {k: v for k, v in p.items() if k in own} or None
+
+    dynamics = _columns(lambda t, x, u, q: system.dynamics(t, x, u, q), n)
+    output = _columns(lambda t, x, u, q: system.output(t, x, u, q), system.noutputs)
+
+    def step(t, x, u, p):
+        nxt = dynamics(t, x, u, mine(p))
+        if period is None:
+            return nxt
+        return [x[i] + period * nxt[i] for i in range(n)]  # forward Euler
+
+    return Block(
+        system.name, inputs=system.input_labels, outputs=system.output_labels,
+        update=step if n else None, output=lambda t, x, u, p: output(t, x, u, mine(p)),
+        states=system.state_labels, params=own,
+        feedthrough=_feedthrough(system, "controller"),
+    )
+
+
+def _check_dt(system, period, argument):
+    if system.dt is not True and not np.isclose(system.dt, period, rtol=1e-12, atol=0.0):
+        raise ValueError(
+            f"{argument} {system.name!r} is discrete with dt = {system.dt!r} s, but period = "
+            f"{period!r} s; build it with dt = period, or pass the continuous controller and "
+            "let it be sampled"
+        )
+
+
+def discrete_map(controller, period, argument="controller"):
+    """The controller as the map of one sample (private helper).
+
+    Returns ``(map, sampled, arrays)``: `map` a :class:`Block` whose
+    ``update`` gives the next state from the state and the inputs at a sample
+    and whose ``output`` gives the outputs there; `sampled` whether the
+    controller was already discrete (a :func:`sampled_controller`, or a user's
+    discrete system run by python-control's path); `arrays` whether the map
+    takes a batch's arrays (a block's equations) or runs one run at a time.
+
+    A block (or a system built from one) and a plain continuous
+    python-control system are sampled by forward Euler; a discrete
+    python-control system must have ``dt == period`` (or ``dt = True``).
+    """
+    law = getattr(controller, "sampled", None)
+    if isinstance(controller, ct.InputOutputSystem) and isinstance(law, _SampledLaw):
+        _check_dt(controller, period, argument)
+        return law.as_block(), True, law.arrays
+    if isinstance(controller, Block) or isinstance(getattr(controller, "block", None), Block):
+        return _euler(block_of(controller, argument), period), False, True
+    if not isinstance(controller, ct.InputOutputSystem):
+        raise TypeError(
+            f"{argument} must be a Block or a python-control IO system (continuous, or "
+            f"discrete with dt = period), got {type(controller).__name__}"
+        )
+    if ct.isdtime(controller, strict=True):
+        _check_dt(controller, period, argument)
+        return _system_map(controller, None), True, False
+    if not ct.isctime(controller, strict=True):
+        raise ValueError(
+            f"{argument} {controller.name!r} has an unspecified timebase "
+            f"(dt = {controller.dt!r}); give it dt = 0 or dt = period"
+        )
+    return _system_map(controller, period), False, False
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class _SampledLaw:
-    """A continuous controller block run at the samples: its discrete map, on arrays.
+    """A controller run at the samples: its map of one sample and a delay, on arrays.
 
-    States: the block's states, then ``delay`` copies of its outputs, newest
+    `map` is a discrete map (:func:`discrete_map`: its ``update`` gives the
+    next state); `arrays` says whether its functions take a batch's arrays (a
+    block's equations) or run one run at a time (a python-control system's).
+    States: the map's states, then ``delay`` copies of its outputs, newest
     first (``'tau_d1'`` is the moment computed one sample ago).
     """
 
-    block: object
-    period: float
+    map: Block
     delay: int
+    arrays: bool = False
 
     @property
     def states(self):
-        buffer = [f"{y}_d{j}" for j in range(1, self.delay + 1) for y in self.block.outputs]
-        return tuple(self.block.states) + tuple(buffer)
+        buffer = [f"{y}_d{j}" for j in range(1, self.delay + 1) for y in self.map.outputs]
+        return tuple(self.map.states) + tuple(buffer)
 
     def step(self, t, x, u, p):
         """The state at sample k+1 from the state and the inputs at sample k."""
-        nc, ny = len(self.block.states), len(self.block.outputs)
+        nc, ny = len(self.map.states), len(self.map.outputs)
         xc = x[:nc]
-        nxt = []
-        if nc:
-            dx = self.block.update(t, xc, u, p)
-            nxt = [xc[i] + self.period * dx[i] for i in range(nc)]  # forward Euler
+        nxt = list(self.map.update(t, xc, u, p)) if nc else []
         if self.delay:
-            nxt += list(self.block.outputs_of(t, xc, u, p))
+            nxt += list(self.map.outputs_of(t, xc, u, p))
             nxt += list(x[nc : nc + (self.delay - 1) * ny])
         return nxt
 
     def output(self, t, x, u, p):
         """The command held from sample k: computed now, or `delay` samples ago."""
-        nc, ny = len(self.block.states), len(self.block.outputs)
+        nc, ny = len(self.map.states), len(self.map.outputs)
         if not self.delay:
-            return self.block.outputs_of(t, x[:nc], u, p)
+            return self.map.outputs_of(t, x[:nc], u, p)
         start = nc + (self.delay - 1) * ny
         return list(x[start : start + ny])
+
+    def as_block(self):
+        """The law with its delay as one discrete map."""
+        return Block(
+            self.map.name, inputs=self.map.inputs, outputs=self.map.outputs,
+            update=self.step if self.states else None, output=self.output,
+            states=self.states, params=self.map.params,
+            feedthrough=bool(self.map.feedthrough and not self.delay),
+        )
 
 
 def sampled_controller(controller, period, *, delay=0, name=None):
@@ -110,9 +242,13 @@ def sampled_controller(controller, period, *, delay=0, name=None):
     Parameters
     ----------
     controller : Block or control.NonlinearIOSystem
-        A continuous controller written as a block: :func:`smc_controller`,
-        :func:`ismc_controller`, or a user's :class:`Block` (or its
-        ``nlsys()``).
+        A continuous controller: :func:`smc_controller`,
+        :func:`ismc_controller`, a user's :class:`Block` (or its ``nlsys()``),
+        or a plain continuous python-control system (``ct.nlsys``,
+        ``ct.ss``), sampled through its own ``dynamics`` and ``output`` one
+        run at a time; or a discrete python-control system with ``dt ==
+        period``, whose own difference equation runs (with `delay` samples
+        added).
     period : float
         Sampling period ``T`` [s], > 0.
     delay : int, optional
@@ -132,10 +268,12 @@ def sampled_controller(controller, period, *, delay=0, name=None):
     Raises
     ------
     TypeError
-        If `controller` is not a block (nor built from one), `delay` is not an
-        int, or `name` is not a str.
+        If `controller` is not a Block nor a python-control IO system,
+        `delay` is not an int, or `name` is not a str.
     ValueError
-        If `period` is not > 0 or `delay` is negative.
+        If `period` is not > 0, `delay` is negative, or `controller` is
+        discrete with a ``dt`` other than `period` (the message names both)
+        or has an unspecified timebase.
 
     See Also
     --------
@@ -155,25 +293,30 @@ def sampled_controller(controller, period, *, delay=0, name=None):
     >>> x1 = ctrl.dynamics(0.0, [0, 0, 0, 0], [0.0, 0.0, 0.0, 1.0])
     >>> [round(float(v), 6) for v in x1]
     [0.02, -169.0875, 1.0, 1.0]
+
+    A discrete law written with python-control runs as it is:
+
+    >>> import control as ct
+    >>> pd = ct.nlsys(None, lambda t, x, u, p: [-20.0 * u[0]], inputs=["psi"],
+    ...               outputs=["tau"], dt=0.02, name="pd")
+    >>> sampled_controller(pd, 0.02, delay=1).state_labels
+    ['tau_d1']
     """
-    block = block_of(controller, "controller")
     period = _check_period(period)
     delay = _check_delay(delay)
-    name = block.name if name is None else check_name("name", name)
-    law = _SampledLaw(block, period, delay)
+    step, _, arrays = discrete_map(controller, period)
+    name = step.name if name is None else check_name("name", name)
+    law = _SampledLaw(step, delay, arrays)
     states = law.states
     system = ct.nlsys(
         law.step if states else None,
         law.output,
-        inputs=list(block.inputs),
-        outputs=list(block.outputs),
+        inputs=list(step.inputs),
+        outputs=list(step.outputs),
         states=list(states) or None,
-        params=dict(block.params),
+        params=dict(step.params),
         dt=period,
         name=name,
     )
     system.sampled = law
     return system
-
-
-# -- the two sides of the loop, as array functions ------------------------------------

@@ -6,10 +6,17 @@ import control as ct
 import numpy as np
 
 from .._validation import check_names, check_real
+from ..blocks.loop_rule import as_parts
 from ..blocks.protocol import block_of
-from .hybrid import _controller_side, _hybrid, _plant_side, _solver, _wiring
-from .response import DIVERGENCE_LIMIT, SimulationError, _time_vector, beyond_limit
-from .sampled import _check_delay, _check_period
+from .hybrid import _arguments, _hybrid, _sides, _solver
+from .response import (
+    DIVERGENCE_LIMIT,
+    SimulationError,
+    _time_vector,
+    beyond_limit,
+    given_inputs,
+)
+from .sampled import _check_delay, _check_period, _SampledLaw
 
 __all__ = ["simulate_sampled_batch", "SampledBatchResult"]
 
@@ -23,20 +30,22 @@ class SampledBatchResult:
     time : ndarray, shape (n_t,)
         Output times [s].
     states : ndarray, shape (N, nx, n_t)
-        The plant's (and actuator's) states of each run, on `time`.
+        The plant's and the actuators' states of each run, on `time`.
     state_labels : tuple of str
         Their names, ``'<block>_<state>'``.
     outputs : ndarray, shape (N, ny, n_t)
-        The plant's outputs, then the controller's held outputs, on `time`.
+        The loop's outputs, on `time`, in the order and with the names of
+        :func:`closed_loop` and :func:`simulate_sampled`: the plant's last
+        first, the actuators', then the controllers' held outputs.
     output_labels : tuple of str
-        Their names (a controller output named like a plant output gets
-        ``'_c'``, as in :func:`simulate_sampled`).
+        Their names.
     sample_time : ndarray, shape (n_k,)
         The sample instants [s].
     commands : ndarray, shape (N, n_c, n_k)
-        The controller's outputs at the samples (held until the next one).
+        The controllers' outputs at the samples (held until the next one).
     command_labels : tuple of str
-        The controller's output names.
+        Their names, the controllers' own (as ``samples.output_labels`` of
+        :func:`simulate_sampled`).
     period : float
         Sampling period [s].
     delay : int
@@ -54,8 +63,8 @@ class SampledBatchResult:
     ...                              x0=[[0, 0, 1.0], [0, 0, -1.0]])
     >>> res.n_runs, res.states.shape, res.commands.shape
     (2, (2, 3, 101), (2, 3, 21))
-    >>> res.output("psi").shape
-    (2, 101)
+    >>> res.output("psi").shape, res.output_labels
+    ((2, 101), ('psi', 'r', 'v', 'tau', 's', 'e1'))
     """
 
     time: np.ndarray
@@ -116,27 +125,30 @@ def _runs(name, value):
 
 
 def simulate_sampled_batch(
-    plant, controller, T, *, period, delay=0, psi_d=0.0, d=0.0, x0=None, params=None,
-    actuator=None, limit=DIVERGENCE_LIMIT, **solver_options,
+    plant, controller, T, *, period, delay=0, psi_d=None, d=None, x0=None, params=None,
+    actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, **solver_options,
 ):
     r"""Simulate ``N`` sampled loops at once: the batched hybrid loop, over blocks.
 
-    The plant (with the actuator, if any) is composed with :func:`compose`
-    and its ``N`` runs integrated between the samples as one flat state (one
+    The plant and its actuators are composed with :func:`compose` and their
+    ``N`` runs integrated between the samples as one flat state (one
     ``solve_ivp`` per interval, its right-hand side the blocks' array
-    equations, as :func:`batch_derivatives`); the controller's block is
-    evaluated on arrays of shape ``(N,)`` at the samples, discretised as
-    :func:`sampled_controller` does. Run ``i`` equals
-    :func:`simulate_sampled` with the ``i``-th values of the per-run arguments.
+    equations, as :func:`batch_derivatives`); the controllers' blocks are
+    evaluated on arrays of shape ``(N,)`` at the samples, discretised and
+    joined as :func:`simulate_sampled` does (the rule of :func:`closed_loop`).
+    Run ``i`` equals :func:`simulate_sampled` with the ``i``-th values of the
+    per-run arguments.
 
     Parameters
     ----------
     plant : control.NonlinearIOSystem or Block
-        The continuous plant, written as a block (:func:`steering_plant`).
-    controller : control.NonlinearIOSystem or Block
-        A continuous controller written as a block (:func:`smc_controller`,
-        :func:`ismc_controller`, a user's :class:`Block`), or a
-        :func:`sampled_controller` of one with ``dt == period``.
+        The continuous plant, written as a block (:func:`steering_plant`,
+        :func:`remus6dof_plant`).
+    controller : control.NonlinearIOSystem, Block, or sequence of them
+        Controllers written as blocks (:func:`smc_controller`,
+        :func:`ismc_controller`, a user's :class:`Block`), or
+        :func:`sampled_controller` of one with ``dt == period``; several:
+        guidance first, as for :func:`simulate_sampled`.
     T : array_like or float
         Output times [s], as :func:`simulate_sampled`.
     period : float
@@ -149,12 +161,15 @@ def simulate_sampled_batch(
     d : float, array_like or callable, optional
         Disturbance yaw moment [N·m], as `psi_d`. Default 0.
     x0 : array_like, shape (k,) or (N, k), optional
-        Initial states, leading ones (plant, actuator, controller), the rest 0.
+        Initial states, leading ones (plant, actuators, controllers), the
+        rest 0.
     params : dict, optional
         Parameter values by name, each a number or an array of shape ``(N,)``
         (plant coefficients, gains).
-    actuator : control.NonlinearIOSystem or Block, optional
-        A continuous actuator block between controller and plant.
+    actuator : control.NonlinearIOSystem, Block, or sequence of them, optional
+        Continuous actuator blocks between the controllers and the plant.
+    inputs : dict, optional
+        Any other loop input by name (``'z_d'``, ...), as `psi_d`.
     limit : float, optional
         Divergence bound, > 0 (default 1e6), as :func:`simulate_sampled`.
     **solver_options
@@ -169,10 +184,12 @@ def simulate_sampled_batch(
     Raises
     ------
     TypeError
-        If the plant, actuator or controller is not a block, or an argument
-        has the wrong type.
+        If the plant, an actuator or a controller is not a block (a
+        python-control system without array equations: :func:`simulate_sampled`
+        runs it), or an argument has the wrong type.
     ValueError
-        If `period`, `delay`, `x0` or `params` is invalid, or per-run
+        If `period`, `delay`, `x0`, `params` or `inputs` is invalid, the
+        parts do not join (the messages of :func:`closed_loop`), or per-run
         arguments disagree on ``N``.
     SimulationError
         If a run diverges; it names the run.
@@ -197,20 +214,25 @@ def simulate_sampled_batch(
     delay = _check_delay(delay)
     limit = check_real("limit", limit, positive=True)
     times = _time_vector(T)
-    for argument, system in (("plant", plant), ("actuator", actuator)):
-        if system is not None:
-            block_of(system, argument)  # the batch needs array equations
-    ours = getattr(controller, "sampled", None) is not None
-    if isinstance(controller, ct.InputOutputSystem) and not ours:
-        if ct.isdtime(controller, strict=True):
+    block_of(plant, "plant")  # the batch needs array equations
+    actuators = as_parts(actuator, "actuator")
+    for argument, system in zip(_arguments(actuator, actuators, "actuator"), actuators,
+                                strict=True):
+        block_of(system, argument)
+    controllers = as_parts(controller, "controller", required=True)
+    for argument, system in zip(_arguments(controller, controllers, "controller"),
+                                controllers, strict=True):
+        law = getattr(system, "sampled", None)
+        if isinstance(system, ct.InputOutputSystem) and (
+                isinstance(law, _SampledLaw) and not law.arrays
+                or not isinstance(law, _SampledLaw) and ct.isdtime(system, strict=True)):
             raise TypeError(
-                f"controller {controller.name!r} is a discrete python-control system without "
+                f"{argument} {system.name!r} is a discrete python-control system without "
                 "array equations; the batch needs a Block (simulate_sampled runs it)"
             )
-        block_of(controller, "controller")
-    side = _plant_side(plant, actuator)
-    controller, ctrl = _controller_side(controller, period, delay)
-    wiring = _wiring(side, ctrl, plant, controller, actuator)
+        if not isinstance(law, _SampledLaw):
+            block_of(system, argument)
+    side, ctrl, wiring = _sides(plant, controller, actuator, period, delay)
 
     run_values = {}
     accepted = {**side.params, **ctrl.params}
@@ -219,7 +241,9 @@ def simulate_sampled_batch(
             raise TypeError(f"params must be a dict of parameter values, got {params!r}")
         check_names("params", params, accepted)
         run_values = {k: _runs(f"params[{k!r}]", v) for k, v in params.items()}
-    given = {"psi_d": _runs("psi_d", psi_d), "d": _runs("d", d)}
+    given = given_inputs(psi_d, d, inputs)
+    check_names("inputs of the sampled loop", given, wiring.inputs)
+    given = {k: _runs(k, v) for k, v in given.items()}
     sizes = {k: v.size for k, v in {**run_values, **given}.items()
              if isinstance(v, np.ndarray)}
     if x0 is not None:
@@ -240,15 +264,10 @@ def simulate_sampled_batch(
                 f"({', '.join(names)}), got shape {x0.shape}"
             )
         state0[:, : rows.shape[1]] = rows
-    external = wiring[2]
     signals = {}
-    for name in external:
+    for name in wiring.inputs:
         value = given.get(name, 0.0)
         signals[name] = value if callable(value) else (lambda t, v=value: v)
-    unknown = [k for k in ("psi_d", "d") if k not in external and np.any(
-        np.asarray(given[k] if not callable(given[k]) else 1.0) != 0)]
-    if unknown:
-        raise ValueError(f"{unknown[0]} given, but the sampled loop has no input {unknown[0]!r}")
     run_params = {**accepted, **run_values}
     result, _, _ = _batch_run(side, ctrl, wiring, times, period, delay, signals, state0.T,
                               run_params, _solver(solver_options), limit, n_runs)
@@ -264,17 +283,15 @@ def _batch_run(side, ctrl, wiring, times, period, delay, signals, state0, run_pa
         side, ctrl, wiring, times, period, signals, state0[:nxp], state0[nxp:], run_params,
         options, n_runs, limit, per_run, first,
     )
-    drives = wiring[0]
     index = np.clip(np.searchsorted(samples, times * (1 + 1e-12) + 1e-12, side="right") - 1,
                     0, samples.size - 1)
     commands = held[:, :, index]  # (ny, N, n_t)
-    plant_u = []
-    for i, name in enumerate(side.inputs):
-        if i in drives:
-            plant_u.append(commands[drives[i]].reshape(-1))
-        else:
-            value = np.array([np.broadcast_to(signals[name](t), (n_runs,)) for t in times]).T
-            plant_u.append(value.reshape(-1))
+    plant_u = [None] * len(side.inputs)
+    for i, j in wiring.drives.items():
+        plant_u[i] = commands[j].reshape(-1)
+    for i, name in wiring.side_free.items():
+        value = np.array([np.broadcast_to(signals[name](t), (n_runs,)) for t in times]).T
+        plant_u[i] = value.reshape(-1)
     # every (run, time) pair at once: run-major, as states.reshape(nxp, -1)
     per_point = {k: (np.repeat(v, times.size) if isinstance(v, np.ndarray) else v)
                  for k, v in run_params.items()}
@@ -290,11 +307,10 @@ def _batch_run(side, ctrl, wiring, times, period, delay, signals, state0, run_pa
             dict(zip(side.names, state0[:nxp, run].tolist(), strict=True)),
             hint="the loop diverged; check period, params and gains",
         )
-    labels = tuple(side.outputs) + tuple(f"{o}_c" if o in side.outputs else o
-                                         for o in ctrl.outputs)
+    outputs = np.array([y[i] if plant else commands[i] for plant, i in wiring.outputs])
     result = SampledBatchResult(
         time=times, states=states.transpose(1, 0, 2), state_labels=side.names,
-        outputs=np.concatenate([y, commands]).transpose(1, 0, 2), output_labels=labels,
+        outputs=outputs.transpose(1, 0, 2), output_labels=wiring.labels,
         sample_time=samples, commands=held.transpose(1, 0, 2),
         command_labels=tuple(ctrl.outputs), period=period, delay=delay,
     )
@@ -307,7 +323,8 @@ def sampled_batch(
 ):
     """The sampled-data loop of :func:`simulate_batch` (its `period` and `delay`).
 
-    `plant`, `controller` and `actuator` are the resolved blocks, `loop` the
+    `plant`, `controller` and `actuator` are the resolved blocks (`actuator`
+    None, one block or several, as `controller`), `loop` the
     continuous loop that :func:`simulate_batch` composed (for its names and
     input order), `inputs(t)` its inputs, `values` the per-run parameters,
     `state0` of shape (nx, N) its initial states, `first` the index of its
@@ -319,10 +336,8 @@ def sampled_batch(
 
     period = _check_period(period)
     delay = _check_delay(delay)
-    side = _plant_side(plant, actuator)
-    controller, ctrl = _controller_side(controller, period, delay)
-    wiring = _wiring(side, ctrl, plant, controller, actuator)
-    slots = {u: loop.inputs.index(u) for u in wiring[2]}
+    side, ctrl, wiring = _sides(plant, controller, actuator, period, delay)
+    slots = {u: loop.inputs.index(u) for u in wiring.inputs}
     signals = {u: (lambda t, k=k: inputs(t)[k]) for u, k in slots.items()}
     n_runs = state0.shape[1]
     buffer = np.zeros((len(ctrl.states) - (state0.shape[0] - len(side.states)), n_runs))
