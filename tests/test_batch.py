@@ -178,7 +178,7 @@ def test_printed_sign_fixed_law_raises_simulation_error():
         ({"rtol": 0.0}, ValueError, "rtol must be > 0"),
         ({"atol": "1e-9"}, TypeError, "atol must be a real number"),
         ({"max_step": -1.0}, ValueError, "max_step must be > 0"),
-        ({"max_step": None}, TypeError, "max_step must be a number"),
+        ({"max_step": "0.1"}, TypeError, "max_step must be None or a number of seconds"),
         ({"model": P.as_dict()}, TypeError, "model must be a SteeringParameters"),
         ({"a2": 0.5}, ValueError, "a2 is the ISMC's integral gain"),
         ({"a1": 0.0}, ValueError, "a1 must be > 0"),

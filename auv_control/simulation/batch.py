@@ -3,7 +3,8 @@ r"""Batched simulation: N closed loops of blocks integrated in one vectorised so
 Each of the ``N`` runs is the closed loop of :func:`closed_loop` (a plant,
 optional actuator and a controller, all :class:`Block`\ s, joined by the same
 signal rule), with its own parameters (plant coefficients, gains), initial
-state, reference and disturbance. The loop is composed with :func:`compose`;
+state and inputs (reference, disturbance, any loop input, constant or varying
+in time: :mod:`.batch_inputs`). The loop is composed with :func:`compose`;
 the state of the batch is one flat vector, state by state
 (``v_1..v_N, r_1..r_N, psi_1..psi_N[, z_1..z_N]`` for the paper's plant and
 the ISMC), integrated by a single ``scipy.integrate.solve_ivp`` whose
@@ -30,13 +31,16 @@ from ..controllers.sliding_mode import CONTROLLERS, ISMC_LAWS, SMC_LAWS
 from ..vehicles.parameters import SteeringParameters, check_parameters
 from ..vehicles.plant import steering_plant
 from .batch_inputs import (
+    BatchInputs,
     batch_size,
-    disturbance_function,
+    given_inputs,
+    initial_array,
     initial_states,
     per_run,
+    rows_of,
     steering_coefficients,
 )
-from .kernel import DIVERGED, TOO_SMALL_STEP, compile_loop, compiled_available
+from .kernel import DIVERGED, FINISHED, TOO_SMALL_STEP, compile_loop, compiled_available
 from .response import DEFAULT_SOLVER, DIVERGENCE_LIMIT, SimulationError, _time_vector, beyond_limit
 
 __all__ = ["simulate_batch", "BatchResult"]
@@ -55,9 +59,6 @@ CHUNK_POINTS = 2_000_000
 #: Most runs in one solve by default: beyond some 2,000 runs the per-run
 #: tolerance's extra steps outweigh the per-call overhead they share.
 MAX_CHUNK = 2_000
-
-#: The loop inputs the batch engine drives, and their values when not given.
-DRIVEN_INPUTS = ("psi_d", "d", "r_d", "rdot_d")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -253,23 +254,23 @@ def batch_loop(plant=None, controller="smc", actuator=None, *, model=None,
 
 def simulate_batch(
     T, params=None, *, controller="smc", plant=None, actuator=None, model=None, x0=None,
-    psi_d=0.0, d=0.0, d_amplitude=0.0, d_frequency=1.0,
+    psi_d=None, d=None, d_amplitude=0.0, d_frequency=1.0, inputs=None,
     a1=None, a2=None, beta=None, eps=None,
     law=None, boundary=None, wrap=None,
     method="RK45", rtol=DEFAULT_SOLVER["rtol"], atol=DEFAULT_SOLVER["atol"],
-    tolerance="per-run", max_step=np.inf, limit=DIVERGENCE_LIMIT, period=None, delay=0,
+    tolerance="per-run", max_step=None, limit=DIVERGENCE_LIMIT, period=None, delay=0,
     engine="auto", keep=None, chunk=None,
 ):
     r"""Simulate N closed heading loops, vectorised: one ODE solve per chunk of runs.
 
     Run ``i`` is the loop ``closed_loop(plant, controller, actuator=actuator)``
-    with parameters ``P_i`` (plant coefficients and gains), constant reference
-    ``psi_d[i]`` and disturbance
-    ``d_i(t) = d[i] + d_amplitude[i] cos(d_frequency[i] t)``. Every per-run
-    argument is a number (the same for all runs) or an array of shape
-    ``(N,)``; ``N`` is their common length (1 if all are numbers). By default
-    the loop is the paper's: :func:`steering_plant` and the SMC or ISMC built
-    on the nominal `model`.
+    with parameters ``P_i`` (plant coefficients and gains), reference
+    ``psi_d[i]``, disturbance ``d_i(t) = d[i] + d_amplitude[i] cos(d_frequency[i] t)``
+    and any loop input given in `inputs` (constant or varying in time); every
+    loop input not given is 0. Every per-run argument is a number (the same
+    for all runs) or an array of shape ``(N,)``; ``N`` is their common length
+    (1 if all are numbers). By default the loop is the paper's:
+    :func:`steering_plant` and the SMC or ISMC built on the nominal `model`.
 
     Parameters
     ----------
@@ -300,18 +301,29 @@ def simulate_batch(
         [rad·s]]`` for the paper's loop); the first ``k`` states, the others
         0 (so ``[0, 0, 1]`` suits both controllers). Default all 0.
     psi_d : float or array_like, optional
-        Desired heading [rad], constant in time (default 0). A loop with
-        feedforward inputs gets ``r_d = rdot_d = 0``.
+        Desired heading [rad], constant in time (default 0); one that varies
+        in time goes in `inputs`.
     d : float, array_like or callable, optional
         Constant disturbance [N·m], or a callable ``d(t)`` returning a number
-        or an array of shape ``(N,)`` [N·m]. Default 0.
+        or an array of shape ``(N,)`` [N·m], evaluated wherever the solver
+        asks (numpy engine only; in `inputs` it is sampled at `T` instead and
+        runs on both engines). Default 0.
     d_amplitude : float or array_like, optional
-        Amplitude [N·m] of a cosine disturbance added to `d` (default 0;
-        the paper's Fig. 6 uses 2).
+        Amplitude [N·m] of a cosine disturbance added to `d` (or to
+        ``inputs['d']``), exact in time (default 0; the paper's Fig. 6 uses 2).
     d_frequency : float or array_like, optional
         Its angular frequency [rad/s], >= 0 (default 1, the paper's eq. (20)
         ``d1 = 2 cos t``, as :class:`Scenario`); 0 makes the cosine a
         constant ``d_amplitude``.
+    inputs : Mapping of str to signal, optional
+        Any of the loop's inputs by name (``psi_d``, ``d``, ``r_d``, a
+        feedforward of your controller block, ...), each a number (all runs),
+        an array of shape ``(N,)`` (one constant per run), an array over time
+        of shape ``(n_t,)`` (all runs) or ``(N, n_t)`` (one row per run),
+        sampled at the times `T`, or a callable ``f(t)`` returning a number
+        or an array of shape ``(N,)``, sampled at `T` (see Notes). An array of
+        ``n_t`` values is over time; when ``N = n_t`` too, give ``(N, n_t)``.
+        `psi_d` and `d` may be given here or as their arguments, not both.
     a1 : float or array_like, optional
         Sliding-surface slope [1/s], > 0 (default 1), for a named controller.
     a2 : float or array_like, optional
@@ -339,7 +351,9 @@ def simulate_batch(
         How `rtol` and `atol` apply to the batch (see Notes); default
         ``'per-run'``.
     max_step : float, optional
-        Largest step [s], > 0 (default no limit); set it below the width of
+        Largest step [s], > 0. Default, as :func:`simulate`: when an input of
+        `inputs` varies in time, the smallest spacing of `T`, so that no
+        change of it is stepped over; else no limit. Set it below the width of
         any pulse in a callable `d`.
     limit : float, optional
         Divergence bound, > 0, as for :func:`simulate`: a run whose state or
@@ -389,14 +403,17 @@ def simulate_batch(
     ------
     TypeError
         If an argument has the wrong type (a gain that is not a number or an
-        array, `params` of another type, `d` returning something else, a
-        controller or plant that is not a block).
+        array, `params` of another type, `d` returning something else, an
+        entry of `inputs` that is no number, array or callable of numbers, a
+        callable `psi_d`, a controller or plant that is not a block).
     ValueError
         If a value is out of range or not finite (the message names the
         argument, and the run for arrays), per-run arguments disagree on
-        ``N``, a choice or a name in `keep` is unknown, `a2` is given for the SMC, a named
-        controller's option is given with a controller block, or the loop has
-        an input the engine cannot drive.
+        ``N``, a choice or a name in `keep` or `inputs` is unknown (the
+        message lists the loop's inputs), `a2` is given for the SMC, a named
+        controller's option is given with a controller block, an input is
+        given twice, or a nonzero `psi_d`, `d` or `d_amplitude` is given for
+        a loop without that input.
     SimulationError
         If the integration fails, or a run's state or output becomes
         non-finite or passes `limit` (the loop diverged); it carries the time
@@ -446,7 +463,12 @@ def simulate_batch(
 
     For one run, the result agrees with :func:`simulate` on the IO closed
     loop to the solvers' tolerance (the tests check 1e-6 with tight
-    tolerances).
+    tolerances), inputs that vary in time included: as :func:`simulate` and
+    python-control's ``input_output_response``, both engines sample every
+    input of `inputs` at the output times `T`, callables included, and
+    interpolate it linearly in between. A callable's detail between two
+    times of `T` (a pulse, the peak of a fast sine) is therefore lost: give
+    a finer `T` where the input changes fast.
 
     Examples
     --------
@@ -474,6 +496,15 @@ def simulate_batch(
     >>> res.output_labels, bool(np.all(np.abs(res.psi[:, -1]) < 1e-2))
     (('psi', 'r', 'v', 'tau'), True)
 
+    A heading ramp of 0.1 rad/s for two slopes ``a1``, the reference given as
+    a callable sampled at ``T``; with ``r_d = 0`` (its rate not fed forward)
+    the error settles to ``-0.1 (1/a1 + eps/beta)`` rad:
+
+    >>> res = simulate_batch(np.linspace(0, 20, 201), a1=np.array([1.0, 2.0]),
+    ...                      inputs={"psi_d": lambda t: 0.1 * t})
+    >>> res.e1[:, -1].round(4)
+    array([-0.1025, -0.0525])
+
     A batch that keeps only the heading, in three chunks of 400 runs:
 
     >>> n = 1200
@@ -492,9 +523,10 @@ def simulate_batch(
     check_choice("method", method, METHODS)
     rtol = check_real("rtol", rtol, positive=True)
     atol = check_real("atol", atol, positive=True)
-    if not (isinstance(max_step, numbers.Real) and not isinstance(max_step, bool)):
-        raise TypeError(f"max_step must be a number of seconds, got {max_step!r}")
-    if not max_step > 0:
+    if max_step is not None and not (isinstance(max_step, numbers.Real)
+                                     and not isinstance(max_step, bool)):
+        raise TypeError(f"max_step must be None or a number of seconds, got {max_step!r}")
+    if max_step is not None and not max_step > 0:
         raise ValueError(f"max_step must be > 0 s, got {max_step!r}")
     limit = check_real("limit", limit, positive=True)
     model = check_parameters("model", model)
@@ -537,31 +569,17 @@ def simulate_batch(
         if ismc:
             values["a2"] = per_run("a2", 0.25 if a2 is None else a2, nonnegative=True)
 
-    reference = per_run("psi_d", psi_d)
-    sized = {f"params[{k!r}]": v for k, v in values.items()} | {"psi_d": reference}
-    for label, value in (("d", d), ("d_amplitude", d_amplitude), ("d_frequency", d_frequency)):
-        if not callable(value):
-            sized[label] = per_run(label, value)
-    if x0 is not None:
-        try:
-            x0 = np.asarray(x0, dtype=float)
-        except (TypeError, ValueError):
-            raise TypeError(
-                f"x0 must be an array of initial states, shape (k,) or (N, k); got {x0!r}"
-            ) from None
-        if x0.ndim == 2:
-            sized["x0"] = x0
+    signals, sized = given_inputs(loop.inputs, times, inputs, psi_d, d)
+    sized = {f"params[{k!r}]": v for k, v in values.items()} | sized
+    for label, value in (("d_amplitude", d_amplitude), ("d_frequency", d_frequency)):
+        sized[label] = per_run(label, value)
+    x0 = initial_array(x0, sized)
     n_runs = batch_size(sized)
-
     labels = loop.states
     state0 = initial_states(x0, n_runs, labels)
-    disturbance_function(d, d_amplitude, d_frequency, n_runs, times[0])  # checked up front
-    undriven = [u for u in loop.inputs if u not in DRIVEN_INPUTS]
-    if undriven:
-        raise ValueError(
-            f"the loop has the input(s) {', '.join(map(repr, undriven))}, which simulate_batch "
-            f"cannot drive (it drives {', '.join(map(repr, DRIVEN_INPUTS))})"
-        )
+    signals = BatchInputs.of(loop.inputs, times, signals, n_runs, d_amplitude, d_frequency)
+    if max_step is None:  # as simulate: no change of a tabled input stepped over
+        max_step = float(np.min(np.diff(times))) if signals.varies else np.inf
     kept_outputs, kept_states = _kept(keep, loop)
     chunk = _chunk_size(chunk, n_runs, times.size)
     if period is None and delay != 0:
@@ -576,9 +594,6 @@ def simulate_batch(
         sampled = (parts, name, period, delay)
     else:
         kernel = batch_kernel(engine, loop, method, tolerance, callable(d), n_runs)
-    per_run_arguments = {"values": values, "reference": reference, "d": d,
-                         "d_amplitude": per_run("d_amplitude", d_amplitude),
-                         "d_frequency": per_run("d_frequency", d_frequency)}
 
     # Chunks of at most `chunk` runs, as even as can be; each is one solve.
     bounds = np.linspace(0, n_runs, -(-n_runs // chunk) + 1).round().astype(int)
@@ -587,8 +602,9 @@ def simulate_batch(
     for first, stop in zip(bounds[:-1], bounds[1:], strict=True):
         runs = slice(int(first), int(stop))
         states, outputs, nfev = _solve_chunk(
-            loop, times, state0[:, runs], _rows_of(per_run_arguments, runs), solver,
-            tolerance == "per-run", limit, int(first) if chunked else None, sampled, kernel)
+            loop, times, state0[:, runs], {k: rows_of(v, runs) for k, v in values.items()},
+            signals.rows(runs), solver, tolerance == "per-run", limit,
+            int(first) if chunked else None, sampled, kernel)
         _assemble(result, runs, n_runs, states, outputs, kept_outputs, kept_states, labels,
                   whole=not chunked)
         # numpy: the solves' evaluations add up; compiled: the most any run needed.
@@ -625,51 +641,16 @@ def _chunk_size(chunk, n_runs, n_t):
     return min(check_count("chunk", chunk), n_runs)
 
 
-def _rows_of(arguments, runs):
-    """The per-run arguments of the runs `runs` (a slice) of the batch."""
-    def rows(value):
-        return value[runs] if isinstance(value, np.ndarray) and value.ndim == 1 else value
-
-    d = arguments["d"]
-    if callable(d):
-        def chunk_d(t):
-            return rows(np.asarray(d(t), dtype=float))
-    else:
-        chunk_d = rows(per_run("d", d))
-    return {"values": {k: rows(v) for k, v in arguments["values"].items()},
-            "reference": rows(arguments["reference"]), "d": chunk_d,
-            "d_amplitude": rows(arguments["d_amplitude"]),
-            "d_frequency": rows(arguments["d_frequency"])}
-
-
-def _solve_chunk(loop, times, state0, arguments, solver, per_run_tolerance, limit, first,
+def _solve_chunk(loop, times, state0, values, signals, solver, per_run_tolerance, limit, first,
                  sampled, kernel):
     """States (n, nx, n_t), outputs and RHS evaluations of the runs of one solve.
 
+    `values` are the runs' parameters, `signals` their :class:`BatchInputs`;
     `first` is the index in the batch of the chunk's first run (None for a
     batch in one solve), so that errors name the run by its index in the batch.
     """
-    values, reference = arguments["values"], arguments["reference"]
     n_runs = state0.shape[1]
-    disturbance = disturbance_function(arguments["d"], arguments["d_amplitude"],
-                                       arguments["d_frequency"], n_runs, times[0])
-    slot = [loop.inputs.index(u) if u in loop.inputs else None for u in ("psi_d", "d")]
-    zeros = [0.0] * len(loop.inputs)
-
-    def inputs(t):
-        u = list(zeros)
-        u[slot[0]] = reference
-        if slot[1] is not None:
-            u[slot[1]] = disturbance(t)
-        return u
-
-    steady = not callable(arguments["d"]) and not np.any(arguments["d_amplitude"] != 0)
-    if steady:  # inputs constant in time: one list for every call (blocks never mutate it)
-        constant = inputs(times[0])
-
-        def inputs(t):
-            return constant
-
+    inputs = signals.function()
     if sampled is not None:
         from .sampled_batch import sampled_batch
 
@@ -680,14 +661,12 @@ def _solve_chunk(loop, times, state0, arguments, solver, per_run_tolerance, limi
     offset = first or 0
     if kernel is not None:
         states, outputs, nfev = _run_compiled(
-            kernel, loop, times, state0, values, reference, arguments["d"],
-            arguments["d_amplitude"], arguments["d_frequency"], n_runs, solver["rtol"],
+            kernel, loop, times, state0, values, signals, n_runs, solver["rtol"],
             solver["atol"], solver["max_step"], limit, offset)
     else:
         states, outputs, nfev = _run_numpy(
-            loop, times, state0, values, reference, disturbance, steady, inputs, n_runs,
-            solver["method"], solver["rtol"], solver["atol"], solver["max_step"],
-            per_run_tolerance, offset)
+            loop, times, state0, values, signals, inputs, n_runs, solver["method"],
+            solver["rtol"], solver["atol"], solver["max_step"], per_run_tolerance, offset)
         bad = beyond_limit(states, limit).any(axis=1)  # the kernel checks its own
         for value in outputs.values():
             bad |= beyond_limit(value, limit)
@@ -718,7 +697,7 @@ def batch_kernel(engine, loop, method, tolerance, callable_d, n_runs):
     if tolerance != "per-run":
         reasons.append(f"tolerance={tolerance!r} (each run has its own steps)")
     if callable_d:
-        reasons.append("a callable d (it takes constant and cosine disturbances)")
+        reasons.append("a callable d (it samples inputs at T: give it in inputs={'d': d})")
     if not compiled_available():
         reasons.append("numba, which is not installed (pip install 'auv_control[fast]')")
     if not reasons:
@@ -732,21 +711,31 @@ def batch_kernel(engine, loop, method, tolerance, callable_d, n_runs):
     return None
 
 
-def _run_compiled(kernel, loop, times, state0, values, reference, d, d_amplitude,
-                  d_frequency, n_runs, rtol, atol, max_step, limit, offset=0):
-    """States (N, nx, n_t), outputs by name (N, n_t) and nfev from the compiled kernel."""
+def _run_compiled(kernel, loop, times, state0, values, signals, n_runs, rtol, atol, max_step,
+                  limit, offset=0):
+    """States (N, nx, n_t), outputs by name (N, n_t) and nfev from the compiled kernel.
+
+    After the runs, the loop's range check (its ``check``, if any) is called at
+    each output time before the first run stopped (the numpy engine calls it in
+    the right-hand side), so that a range error comes before a failure.
+    """
     column = lambda v: np.broadcast_to(np.asarray(v, dtype=float), (n_runs,))  # noqa: E731
     p = {**loop.params, **values}
     params = np.stack([column(p[k]) for k in kernel.traced.params], axis=1)
-    shape = (n_runs, len(loop.inputs))
-    c, a, w = np.zeros(shape), np.zeros(shape), np.zeros(shape)
-    c[:, loop.inputs.index("psi_d")] = column(reference)
-    if "d" in loop.inputs:
-        k = loop.inputs.index("d")
-        c[:, k], a[:, k], w[:, k] = column(d), column(d_amplitude), column(d_frequency)
+    constants, table = signals.kernel_arrays()
     states, ys, nfev, status, stop = kernel.run(
-        times, state0.T, params, (c, a, w), rtol=rtol, atol=atol, max_step=max_step,
-        limit=limit)
+        times, state0.T, params, constants, table=table, rtol=rtol, atol=atol,
+        max_step=max_step, limit=limit)
+    check = getattr(loop, "check", None)
+    if check is not None:
+        ended = stop[status != FINISHED]
+        reached = int(np.searchsorted(times, ended.min(), side="left")) if ended.size else None
+        u = [np.broadcast_to(value, (n_runs, times.size)) for value in signals.grid()]
+        for j in range(times.size)[:reached]:
+            try:
+                check(times[j], states[:, :, j].T, [value[:, j] for value in u], p)
+            except ModelRangeError as err:
+                raise _left_range(err, times[j]) from err
     failed = np.flatnonzero(status == TOO_SMALL_STEP)
     if failed.size:
         run = int(failed[0])
@@ -767,8 +756,8 @@ def _run_compiled(kernel, loop, times, state0, values, reference, d, d_amplitude
     return states, outputs, int(nfev.max(initial=0))
 
 
-def _run_numpy(loop, times, state0, values, reference, disturbance, steady, inputs, n_runs,
-               method, rtol, atol, max_step, per_run_tolerance, offset=0):
+def _run_numpy(loop, times, state0, values, signals, inputs, n_runs, method, rtol, atol,
+               max_step, per_run_tolerance, offset=0):
     """States (N, nx, n_t), outputs by name (N, n_t) and nfev from one solve_ivp."""
     labels = loop.states
     rhs = batch_derivatives(loop, n_runs, inputs, values)
@@ -780,10 +769,7 @@ def _run_numpy(loop, times, state0, values, reference, disturbance, steady, inpu
                 rtol=rtol / scale, atol=atol / scale, max_step=max_step,
             )
     except ModelRangeError as err:  # a block's equations left their range
-        raise SimulationError(
-            f"batched simulation: {err.reason}: a run left the model's range",
-            times[0] if err.time is None else err.time, err.state,
-        ) from err
+        raise _left_range(err, times[0]) from err
     nx = len(labels)
     if sol.status != 0 or sol.y.shape[1] != times.size:
         last = sol.y[:, -1].reshape(nx, n_runs) if sol.y.size else state0
@@ -798,8 +784,14 @@ def _run_numpy(loop, times, state0, values, reference, disturbance, steady, inpu
         )
     states = sol.y.reshape(nx, n_runs, times.size).transpose(1, 0, 2)
     with np.errstate(over="ignore", invalid="ignore"):
-        outputs = _outputs(loop, times, states, values, reference, disturbance, steady)
+        outputs = _outputs(loop, times, states, values, signals.grid())
     return states, outputs, int(sol.nfev)
+
+
+def _left_range(err, time):
+    """The SimulationError of a ModelRangeError `err`, at `time` if it has none."""
+    return SimulationError(f"batched simulation: {err.reason}: a run left the model's range",
+                           time if err.time is None else err.time, err.state)
 
 
 def _row_of(value, states):
@@ -840,18 +832,12 @@ def _assemble(result, runs, n_runs, states, outputs, kept_outputs, kept_states, 
             target[runs] = outputs[k]
 
 
-def _outputs(loop, times, states, values, reference, disturbance, steady=False):
-    """The loop's outputs on the whole grid at once, shape (N, n_t) each."""
+def _outputs(loop, times, states, values, u):
+    """The loop's outputs on the whole grid at once, shape (N, n_t) each; `u` its inputs there."""
     n_runs, nx, n_t = states.shape
     shape = (n_runs, n_t)
     column = lambda v: v[:, None] if np.ndim(v) == 1 else v  # noqa: E731
     p = {**loop.params, **{k: column(v) for k, v in values.items()}}
-    u = [0.0] * len(loop.inputs)
-    if "psi_d" in loop.inputs:
-        u[loop.inputs.index("psi_d")] = column(reference)
-    if "d" in loop.inputs:
-        u[loop.inputs.index("d")] = column(np.asarray(disturbance(times[0]))) if steady else (
-            np.stack([np.broadcast_to(disturbance(t), (n_runs,)) for t in times], axis=1))
     x = states.transpose(1, 0, 2)
     y = loop.output(times, x, u, p)
     # A full-shaped output is kept as it is (a state's row is a view of `states`,
