@@ -1,0 +1,120 @@
+"""The 6-DOF REMUS under three autopilots and three actuators, built by closed_loop (issue 20).
+
+Heading, depth and speed controllers drive the rudder, the stern plane and the
+propeller through their actuators, joined by the loop rule; the loop starts at
+its trim (trim_start), is linearised by control.linearize, and a user's LQR on
+the plant's linearisation closes the loop with no interconnect of the user's own.
+"""
+
+import control as ct
+import numpy as np
+import pytest
+
+from auv_control import (
+    Block,
+    closed_loop,
+    remus6dof_depth_controller,
+    remus6dof_heading_controller,
+    remus6dof_linearize,
+    remus6dof_plant,
+    remus6dof_speed_controller,
+    remus6dof_trim,
+    rudder_actuator,
+    simulate,
+    thrust_actuator,
+    trim_start,
+)
+
+PLANT = remus6dof_plant()
+LIMIT = PLANT.params["delta_max"]
+U_TRIM = float(remus6dof_trim(PLANT).states[0])
+INPUTS = {"psi_d": 0.0, "z_d": 0.0, "u_d": U_TRIM}
+
+
+def _actuators():
+    return [rudder_actuator(name="rudder", input="delta_r_c", output="delta_r", max_angle=LIMIT),
+            rudder_actuator(name="stern", input="delta_s_c", output="delta_s", max_angle=LIMIT),
+            thrust_actuator()]
+
+
+def _loop():
+    controllers = [remus6dof_heading_controller(u0=U_TRIM), remus6dof_depth_controller(),
+                   remus6dof_speed_controller()]
+    return closed_loop(PLANT, controllers, actuators=_actuators(), name="remus_loop")
+
+
+LOOP = _loop()
+
+
+def test_three_autopilots_drive_three_commands_through_their_actuators():
+    assert LOOP.input_labels == ["psi_d", "d", "z_d", "u_d"]
+    assert LOOP.structure.commands == (
+        ("delta_r", "heading.delta_r", "rudder.delta_r_c"),
+        ("delta_s", "depth.delta_s", "stern.delta_s_c"),
+        ("thrust", "speed.thrust", "propeller.thrust_c"),
+    )
+    assert LOOP.state_labels[12:] == ["rudder_delta_r", "stern_delta_s", "propeller_thrust",
+                                      "depth_z_int", "speed_u_int"]
+    # The commands beside the actuators' outputs keep their controllers' names with _c.
+    assert {"delta_r", "delta_r_c", "delta_s", "delta_s_c", "thrust", "thrust_c"} <= set(
+        LOOP.output_labels)
+
+
+def test_the_trim_start_is_the_plant_trim_with_the_actuators_at_its_commands():
+    start = trim_start(LOOP, inputs=INPUTS)
+    assert start.residual < 1e-9
+    trim = remus6dof_trim(PLANT)
+    x = start.by_name
+    # Everything but the heading (at the law's steady offset) is the plant's own trim.
+    plant_states = np.array([x[f"remus6dof_{s}"] for s in PLANT.state_labels])
+    keep = [i for i, s in enumerate(PLANT.state_labels) if s != "psi"]
+    np.testing.assert_allclose(plant_states[keep], trim.states[keep], atol=1e-7)
+    # Each actuator sits at the plant input of the trim: fins at delta*, thrust at X_prop
+    # plus the axial part of the buoyancy the speed integrator takes up.
+    assert x["rudder_delta_r"] == pytest.approx(trim.inputs[0], abs=1e-8)
+    assert x["stern_delta_s"] == pytest.approx(trim.inputs[1], abs=1e-8)
+    assert x["propeller_thrust"] == pytest.approx(trim.inputs[2], abs=1e-6)
+    # Started there, the loop stays there (x and y move at the trim's speed).
+    resp = simulate(LOOP, np.linspace(0.0, 5.0, 6), x0=start.states, inputs=INPUTS)
+    still = [i for i, s in enumerate(LOOP.state_labels) if s not in ("remus6dof_x", "remus6dof_y")]
+    np.testing.assert_allclose(resp.states[still], np.repeat(start.states[still, None], 6, 1),
+                               atol=1e-6)
+
+
+def test_linearised_loop_is_the_composed_loop_linearised_and_stable():
+    start = trim_start(LOOP, inputs=INPUTS)
+    u = [INPUTS.get(k, 0.0) for k in LOOP.input_labels]
+    lin = ct.linearize(LOOP, start.states, u)
+    fused = ct.linearize(LOOP.block.nlsys(), start.states, u)  # compose, not interconnect
+    np.testing.assert_allclose(lin.A, fused.A, rtol=1e-9, atol=1e-9)
+    poles = np.linalg.eigvals(lin.A)
+    # Two zero poles: the north and east positions, which nothing feeds back.
+    assert np.sum(np.abs(poles) < 1e-9) == 2
+    assert np.max(poles[np.abs(poles) > 1e-9].real) < 0  # yaw, pitch, heave stabilised
+
+
+def test_a_users_lqr_on_the_plant_linearisation_needs_no_interconnect():
+    # Designed on remus6dof_linearize at trim (yaw and pitch unstable there), without the
+    # positions x, y (nothing depends on them) and with the heading and depth errors.
+    trim = remus6dof_trim(PLANT)
+    lin = remus6dof_linearize(PLANT)
+    keep = [i for i, s in enumerate(PLANT.state_labels) if s not in ("x", "y")]
+    A, B = lin.A[np.ix_(keep, keep)], lin.B[keep, :3]
+    K, _, _ = ct.lqr(A, B, np.eye(len(keep)), np.diag([100.0, 100.0, 1.0]))
+    x_trim, u_trim = trim.states[keep], trim.inputs[:3]
+    names = [PLANT.state_labels[i] for i in keep]
+
+    def lqr_output(t, x, u, p):
+        dx = [u[i] - x_trim[i] for i in range(len(names))]
+        return [u_trim[k] - sum(K[k, i] * dx[i] for i in range(len(names))) for k in range(3)]
+
+    lqr = Block("lqr", inputs=names, outputs=["delta_r", "delta_s", "thrust"],
+                output=lqr_output)
+    loop = closed_loop(PLANT, lqr)
+    assert loop.input_labels == ["d"]  # every other plant input is driven
+    x0 = trim.states
+    closed = ct.linearize(loop, x0, [0.0])
+    expected = np.linalg.eigvals(A - B @ K)
+    got = np.linalg.eigvals(closed.A[np.ix_(keep, keep)])
+    np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(expected), rtol=1e-5,
+                               atol=1e-6)
