@@ -13,6 +13,7 @@ import pytest
 from auv_control import (
     Block,
     closed_loop,
+    compiled_available,
     remus6dof_depth_controller,
     remus6dof_heading_controller,
     remus6dof_linearize,
@@ -21,6 +22,8 @@ from auv_control import (
     remus6dof_trim,
     rudder_actuator,
     simulate,
+    simulate_batch,
+    simulate_sampled,
     thrust_actuator,
     trim_start,
 )
@@ -118,3 +121,54 @@ def test_a_users_lqr_on_the_plant_linearisation_needs_no_interconnect():
     got = np.linalg.eigvals(closed.A[np.ix_(keep, keep)])
     np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(expected), rtol=1e-5,
                                atol=1e-6)
+
+
+CONTROLLERS = [remus6dof_heading_controller(u0=U_TRIM), remus6dof_depth_controller(),
+               remus6dof_speed_controller()]
+#: A 20° turn and a 2 m dive at once, from the trim start; tight tolerances so that the
+#: comparisons measure the engines, not the solver.
+STEP = {**INPUTS, "psi_d": np.radians(20.0), "z_d": 2.0}
+TIGHT = {"rtol": 1e-9, "atol": 1e-11, "max_step": 0.05}
+
+
+@pytest.mark.parametrize("engine", ["numpy", "compiled"])
+def test_simulate_batch_is_simulate_on_both_engines(engine):
+    if engine == "compiled" and not compiled_available():
+        pytest.skip("the compiled engine needs numba (pip install 'auv_control[fast]')")
+    start = trim_start(LOOP, inputs=INPUTS)
+    times = np.linspace(0.0, 10.0, 51)
+    one = simulate(LOOP, times, x0=start.states, inputs=STEP, **TIGHT)
+    # Three runs: the nominal plant, and its yaw damping N_rr 20 % low and high.
+    factors = np.array([1.0, 0.8, 1.2])
+    res = simulate_batch(times, {"N_rr": PLANT.params["N_rr"] * factors}, plant=PLANT,
+                         controller=CONTROLLERS, actuator=_actuators(), x0=start.states,
+                         inputs=STEP, engine=engine, **TIGHT)
+    assert res.engine == engine
+    assert res.output_labels == tuple(LOOP.output_labels)
+    for name in ("psi", "z", "u", "theta", "phi", "delta_r", "delta_s", "thrust"):
+        np.testing.assert_allclose(res.outputs[name][0], one.outputs[name], rtol=0, atol=1e-7,
+                                   err_msg=name)
+    other = simulate(LOOP, times, x0=start.states, inputs=STEP,
+                     params={"N_rr": 1.2 * PLANT.params["N_rr"]}, **TIGHT)
+    np.testing.assert_allclose(res.psi[2], other.outputs["psi"], rtol=0, atol=1e-7)
+    assert np.max(np.abs(res.psi[1] - res.psi[2])) > 1e-3  # the runs differ
+
+
+def test_simulate_sampled_is_the_sampled_batch_and_converges_to_the_continuous_loop():
+    start = trim_start(LOOP, inputs=INPUTS)
+    times = np.linspace(0.0, 10.0, 51)
+    continuous = simulate(LOOP, times, x0=start.states, inputs=STEP, **TIGHT)
+    errors = {}
+    for period in (0.04, 0.02):
+        one = simulate_sampled(PLANT, CONTROLLERS, times, period=period, actuator=_actuators(),
+                               x0=start.states, inputs=STEP, **TIGHT)
+        assert one.output_labels == LOOP.output_labels
+        batch = simulate_batch(times, plant=PLANT, controller=CONTROLLERS, actuator=_actuators(),
+                               x0=start.states, inputs=STEP, period=period, **TIGHT)
+        for name in ("psi", "z", "u", "delta_r", "delta_s", "thrust"):
+            np.testing.assert_allclose(batch.outputs[name][0], one.outputs[name], rtol=0,
+                                       atol=1e-7, err_msg=name)
+        errors[period] = np.max(np.abs(one.outputs["psi"] - continuous.outputs["psi"]))
+    # A zero-order hold converges at first order in the period: halving it halves the error.
+    assert errors[0.02] < errors[0.04]
+    assert errors[0.04] / errors[0.02] == pytest.approx(2.0, rel=0.25)

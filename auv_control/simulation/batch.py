@@ -24,6 +24,7 @@ from scipy.integrate import solve_ivp
 from .._validation import check_choice, check_count, check_names, check_real
 from ..blocks.compose import batch_derivatives
 from ..blocks.loop import loop_block, loop_structure
+from ..blocks.loop_rule import as_parts
 from ..blocks.protocol import ModelRangeError, block_of
 from ..blocks.trace import TraceError
 from ..controllers.laws import BOUNDARY_LAYERS
@@ -206,9 +207,15 @@ def _gain_value(controller, name, value):
         )
 
 
+def _blocks(value, argument):
+    """Blocks from one block (or system built from one), a sequence of them, or None."""
+    return [block_of(system, f"{argument}[{i}]" if len(parts) > 1 else argument)
+            for parts in [as_parts(value, argument)] for i, system in enumerate(parts)]
+
+
 def batch_parts(plant=None, controller="smc", actuator=None, *, model=None,
                 law="corrected", boundary="sat", wrap=False):
-    """The blocks ``[plant, actuator or None, controller]`` of :func:`batch_loop`."""
+    """The blocks ``[plant, actuators, controllers]`` of :func:`batch_loop` (guidance first)."""
     model = check_parameters("model", model)
     if isinstance(controller, str):
         check_choice("controller", controller, CONTROLLERS)
@@ -219,8 +226,8 @@ def batch_parts(plant=None, controller="smc", actuator=None, *, model=None,
         controller = CONTROLLERS[controller](model, law=law, boundary=boundary, wrap=wrap)
     return [
         block_of(steering_plant(model) if plant is None else plant, "plant"),
-        None if actuator is None else block_of(actuator, "actuator"),
-        block_of(controller, "controller"),
+        _blocks(actuator, "actuator"),
+        _blocks(controller, "controller"),
     ]
 
 
@@ -229,27 +236,29 @@ def batch_loop(plant=None, controller="smc", actuator=None, *, model=None,
     """The closed loop of the batch engine, as a composed :class:`Block`.
 
     `plant`, `controller` and `actuator` are Blocks or systems built from
-    them; ``None`` for the plant is :func:`steering_plant` on `model`, a
-    name for the controller is the SMC or ISMC on `model` with the given law.
-    Returns ``(loop, controller_name, command)``: the loop's states keep the
-    blocks' own names (``v, r, psi, z``) where these are unique; `command` is
-    the loop output that drives the plant (``'tau'`` for the paper's loop).
+    them (`controller` and `actuator` also sequences of them, as
+    :func:`closed_loop` takes them); ``None`` for the plant is
+    :func:`steering_plant` on `model`, a name for the controller is the SMC
+    or ISMC on `model` with the given law. Returns ``(loop,
+    controller_name, command)``: the loop's states keep the blocks' own
+    names (``v, r, psi, z``) where these are unique; `command` is the loop
+    output that drives the plant's first driven input (``'tau'`` for the
+    paper's loop), the controller's name that of the last controller.
     """
     name = controller if isinstance(controller, str) else None
-    blocks = batch_parts(plant, controller, actuator, model=model, law=law, boundary=boundary,
-                         wrap=wrap)
-    structure = loop_structure(blocks[0], blocks[2], blocks[1])
-    blocks = [b for b in blocks if b is not None]
-    structure = dataclasses.replace(structure, systems=blocks)
+    plant, actuators, controllers = batch_parts(plant, controller, actuator, model=model,
+                                                law=law, boundary=boundary, wrap=wrap)
+    structure = loop_structure(plant, controllers, actuators)
+    blocks = structure.systems
     # States by the blocks' own names where they are unique ('v', 'r', 'psi', 'z').
     short = [state for block in blocks for state in block.states]
     loop = loop_block(blocks, structure, "batch")
     if len(set(short)) == len(short):
         loop = dataclasses.replace(loop, states=short)
-    command = structure.outputs[structure.outlist.index(
-        f"{blocks[1].name}.{structure.command}" if actuator is not None
-        else structure.command_source)]
-    return loop, name or blocks[-1].name, command
+    _, source, actuated = structure.commands[0]
+    if actuated is not None:  # the actuator's output: what reaches the plant
+        source = f"{actuated.split('.', 1)[0]}.{structure.command}"
+    return loop, name or controllers[-1].name, structure.output_of(source)
 
 
 def simulate_batch(
@@ -590,8 +599,9 @@ def simulate_batch(
         if engine == "compiled":
             raise ValueError("engine='compiled' cannot run a sampled controller (period); "
                              "use engine='numpy' or 'auto'")
-        parts = batch_parts(plant, controller, actuator, model=model, **options)
-        sampled = (parts, name, period, delay)
+        plant_block, actuators, controllers = batch_parts(plant, controller, actuator,
+                                                          model=model, **options)
+        sampled = ((plant_block, actuators or None, controllers), name, period, delay)
     else:
         kernel = batch_kernel(engine, loop, method, tolerance, callable(d), n_runs)
 
