@@ -177,8 +177,8 @@ def test_a_discrete_controller_with_another_dt_gets_a_clear_error():
     ctrl = sampled_controller(smc_controller(), 0.02)
     with pytest.raises(ValueError, match=r"dt = 0\.02 s, but period = 0\.05 s"):
         simulate_sampled(steering_plant(), ctrl, 1.0, period=0.05)
-    with pytest.raises(ValueError, match="delay = 1 given, but controller 'smc' is already "
-                                         "discrete"):
+    with pytest.raises(ValueError, match="a delay of 1 whole sample.* given, but "
+                                         "controller 'smc' is already discrete"):
         simulate_sampled(steering_plant(), ctrl, 1.0, period=0.02, delay=1)
     user = ct.nlsys(None, lambda t, x, u, p: [-u[0]], inputs=["psi"], outputs=["tau"],
                     dt=0.05, name="user")
@@ -187,6 +187,73 @@ def test_a_discrete_controller_with_another_dt_gets_a_clear_error():
         simulate_sampled(steering_plant(), user, 1.0, period=0.1)
     with pytest.raises(ValueError, match="controller 'user' is already discrete"):
         simulate_sampled(steering_plant(), user, 1.0, period=0.05, delay=2)
+
+
+_INTEGRATOR = Block("cart", inputs=["tau", "d"], outputs=["psi"], states=["psi"],
+                    update=lambda t, x, u, p: [u[0] + u[1]])
+_P = Block("p", inputs=["psi_d", "psi"], outputs=["tau"],
+           output=lambda t, x, u, p: [-p["kp"] * (u[1] - u[0])], params={"kp": 4.0})
+
+
+@pytest.mark.parametrize("whole", [0, 1])
+def test_a_delay_in_seconds_lags_the_hold_behind_the_samples(whole):
+    # psi' = tau, tau_k = -kp psi_k computed at t_k reaches the plant at
+    # t_k + n T + f: over [t_k, t_k+1) the plant gets u_(k-n-1) until t_k + f,
+    # then u_(k-n), so psi_(k+1) = psi_k + f u_(k-n-1) + (T - f) u_(k-n),
+    # with u_j = 0 for j < 0.
+    T, f, kp = 0.1, 0.025, 4.0
+    times = np.linspace(0.0, 2.0, 201)  # no output time on a switching instant t_k + f
+    resp = simulate_sampled(_INTEGRATOR, _P, times, period=T, delay_time=whole * T + f,
+                            x0=[1.0], rtol=1e-12, atol=1e-14)
+    assert resp.delay == whole and resp.delay_time == pytest.approx(whole * T + f)
+    psi, u = [1.0], []
+    for k in range(resp.samples.time.size):
+        u.append(-kp * psi[k])
+        late = [u[j] if j >= 0 else 0.0 for j in (k - whole - 1, k - whole)]
+        psi.append(psi[k] + f * late[0] + (T - f) * late[1])
+    np.testing.assert_allclose(resp.samples.inputs["psi"], psi[:-1], rtol=0, atol=1e-12)
+    # the held moment at t: the u computed at the last t_k with t_k + n T + f <= t
+    m = np.floor((times - f) / T).astype(int) - whole
+    expected = np.where(m >= 0, np.array(u)[np.maximum(m, 0)], 0.0)
+    np.testing.assert_allclose(resp.outputs["tau"], expected, rtol=0, atol=1e-12)
+
+
+def test_a_delay_in_whole_periods_is_the_delay_in_samples_and_the_batch_takes_seconds():
+    two = simulate_sampled(steering_plant(), smc_controller(), 1.0, period=0.05, delay=2,
+                           x0={"psi": 1.0})
+    same = simulate_sampled(steering_plant(), smc_controller(), 1.0, period=0.05,
+                            delay_time=0.1, x0={"psi": 1.0})
+    np.testing.assert_array_equal(two.outputs, same.outputs)
+    assert same.state_labels == two.state_labels and same.delay == 2
+    # the fraction of a period works with a controller that is discrete already
+    digital = sampled_controller(smc_controller(), 0.05)
+    a = simulate_sampled(steering_plant(), digital, 1.0, period=0.05, delay_time=0.02,
+                         x0={"psi": 1.0})
+    b = simulate_sampled(steering_plant(), smc_controller(), 1.0, period=0.05,
+                         delay_time=0.02, x0={"psi": 1.0})
+    np.testing.assert_allclose(a.outputs, b.outputs, rtol=0, atol=1e-12)
+    batch = simulate_sampled_batch(steering_plant(), smc_controller(), 1.0, period=0.05,
+                                   delay_time=0.07, x0=[0, 0, 1.0])
+    one = simulate_sampled(steering_plant(), smc_controller(), 1.0, period=0.05,
+                           delay_time=0.07, x0={"psi": 1.0})
+    assert batch.delay == 1 and batch.delay_time == pytest.approx(0.07)
+    np.testing.assert_allclose(batch.outputs[0], one.outputs, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize(("kwargs", "error", "match"), [
+    ({"delay_time": -0.01}, ValueError, r"delay_time must be >= 0, got -0\.01"),
+    ({"delay_time": "20 ms"}, TypeError, "delay_time must be a real number"),
+    ({"delay_time": 0.02, "delay": 1}, ValueError,
+     r"delay = 1 samples and delay_time = 0\.02 s both given"),
+    ({"delay_time": 0.07, "controller": sampled_controller(smc_controller(), 0.05)},
+     ValueError, "a delay of 1 whole sample.* controller 'smc' is already discrete"),
+])
+def test_a_delay_in_seconds_is_checked(kwargs, error, match):
+    controller = kwargs.pop("controller", smc_controller())
+    with pytest.raises(error, match=match):
+        simulate_sampled(steering_plant(), controller, 0.1, period=0.05, **kwargs)
+    with pytest.raises(error, match=match):
+        simulate_sampled_batch(steering_plant(), controller, 0.1, period=0.05, **kwargs)
 
 
 def test_inputs_and_initial_state_are_checked_as_simulate_checks_them():

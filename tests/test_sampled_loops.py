@@ -149,7 +149,7 @@ def _discrete(dt):
     ({"controller": [HEADING, DEPTH, _discrete(0.02)]}, ValueError,
      r"controller\[2\] 'speed' is discrete with dt = 0\.02 s, but period = 0\.05 s"),
     ({"controller": [HEADING, DEPTH, _discrete(0.05)], "delay": 1}, ValueError,
-     r"delay = 1 given, but controller\[2\] 'speed' is already discrete"),
+     r"a delay of 1 whole sample.* controller\[2\] 'speed' is already discrete"),
     ({"controller": [HEADING, DEPTH, "speed"]}, TypeError,
      r"controller\[2\] must be a python-control IO system or a Block, got str"),
     ({"controller": []}, ValueError, "controller is empty"),

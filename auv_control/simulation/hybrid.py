@@ -175,9 +175,10 @@ def _controller_side(structure, controllers, arguments, period, delay):
     for controller, argument, already in zip(controllers, arguments, sampled, strict=True):
         if delay and already:
             raise ValueError(
-                f"delay = {delay} given, but {argument} {controller.name!r} is already "
-                "discrete (a sampled_controller, or a system with dt = period); give the "
-                "delay once: build it into that system, or pass delay=0"
+                f"a delay of {delay} whole sample(s) given, but {argument} "
+                f"{controller.name!r} is already discrete (a sampled_controller, or a system "
+                "with dt = period); build the delay into that system "
+                "(sampled_controller(..., delay=...)), or give less than one period"
             )
     names = list(structure.controllers)
     maps = [dataclasses.replace(m, name=n) for m, n in zip(maps, names, strict=True)]
@@ -242,6 +243,30 @@ def _sides(plant, controller, actuator, period, delay):
     return side, ctrl, wiring
 
 
+def _delays(delay, delay_time, period):
+    """``(whole samples, fraction of a sample [s])`` of the computation delay.
+
+    `delay` counts whole samples; `delay_time` [s], if given, is split into
+    whole samples (the controller side's shift register) and the remainder,
+    by which the hold lags the samples (a remainder within 1e-9 of a period
+    of 0 or of a whole period is rounded to it).
+    """
+    delay = _check_delay(delay)
+    if delay_time is None:
+        return delay, 0.0
+    delay_time = check_real("delay_time", delay_time, nonnegative=True)
+    if delay:
+        raise ValueError(
+            f"delay = {delay} samples and delay_time = {delay_time!r} s both given; give "
+            "one of them"
+        )
+    whole = int(np.floor(delay_time / period))
+    rest = delay_time - whole * period
+    if rest > period * (1 - 1e-9):
+        whole, rest = whole + 1, 0.0
+    return whole, (0.0 if rest < 1e-9 * period else rest)
+
+
 def _signal(name, value, times):
     """An external input as a function of time: a number, one value per time, a callable."""
     samples = _input_signal(name, value, times)  # the checks of simulate
@@ -269,11 +294,13 @@ def _divergence_event(limit):
 
 
 def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, options, n_runs,
-            limit, per_run=True, first=None):
+            limit, per_run=True, first=None, offset=0.0):
     """The hybrid loop of `n_runs` runs: returns plant states on `times`, held
     controller outputs, states and inputs at the samples, the sample times and
-    the number of right-hand-side evaluations. `first` is the index of the
-    first run in a chunked batch (errors name runs by their index there)."""
+    the number of right-hand-side evaluations. The outputs computed at a
+    sample reach the plant side `offset` seconds later (0 <= offset < period;
+    zero commands before the first). `first` is the index of the first run in
+    a chunked batch (errors name runs by their index there)."""
     named = n_runs > 1 or first is not None
     samples = _sample_times(times[0], times[-1], period)
     nxp, nxc, n_t = len(side.states), len(ctrl.states), times.size
@@ -293,6 +320,49 @@ def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, option
     done, nfev = 0, 0  # output times assigned so far, RHS evaluations
     diverged = _divergence_event(limit)
     free = [(i, signals[name]) for i, name in wiring.side_free.items()]
+
+    def rhs(t, yv):
+        u = list(plant_inputs)
+        for i, f in free:
+            u[i] = f(t)
+        dx = side.update(t, yv.reshape(nxp, n_runs), u, params)
+        return np.array([np.broadcast_to(v, (n_runs,)) for v in dx]).reshape(-1)
+
+    def advance(t_a, t_b, last):
+        """Integrate the plant side from `t_a` to `t_b` (the output times in between)."""
+        nonlocal xp, done, nfev
+        stop = times.size if last else int(np.searchsorted(times, t_b, side="left"))
+        if t_b - t_a <= 1e-12 * max(1.0, abs(t_b)):  # the last sample is the final time
+            states[:, :, done:stop] = xp[:, :, None]
+            done = stop
+            return
+        ev = times[done:stop]
+        t_eval = ev if ev.size and ev[-1] >= t_b else np.append(ev, t_b)
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):
+                sol = solve_ivp(rhs, (t_a, t_b), xp.reshape(-1), t_eval=t_eval,
+                                events=diverged, **opts)
+        except ModelRangeError as err:  # a block's equations left their range
+            raise SimulationError(
+                f"the sampled loop: {err.reason}: a run left the model's range",
+                t_a if err.time is None else err.time, err.state,
+            ) from err
+        if sol.status != 0 or sol.t.size != t_eval.size or not np.all(np.isfinite(sol.y)):
+            end = sol.y[:, -1].reshape(nxp, n_runs) if sol.y.size else xp
+            run = int(np.argmax(np.nan_to_num(np.abs(end), nan=np.inf).max(axis=0)))
+            raise SimulationError(
+                f"integration of the sampled loop failed between {t_a:.6g} and {t_b:.6g} s "
+                f"({sol.message})" + (f" in run {(first or 0) + run}" if named else ""),
+                t_a, dict(zip(side.names, xp[:, run].tolist(), strict=True)),
+                hint="the loop diverged: a period too long for the gains, or a "
+                "perturbation that makes the plant unstable; check period, params and gains",
+            )
+        nfev += int(sol.nfev)
+        x_eval = sol.y.reshape(nxp, n_runs, -1)
+        states[:, :, done:stop] = x_eval[:, :, : stop - done]
+        done = stop
+        xp = x_eval[:, :, -1]
+
     for k, tk in enumerate(samples):
         for i, f in free:
             plant_inputs[i] = f(tk)
@@ -318,50 +388,30 @@ def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, option
         if nxc:
             xc = np.array([np.broadcast_to(np.asarray(v, dtype=float), (n_runs,))
                            for v in ctrl.update(tk, xc, u, params)]).reshape(nxc, n_runs)
+        last = k == samples.size - 1
+        arrival = min(tk + offset, bounds[k])
+        if offset:  # the previous commands until this sample's arrive
+            advance(tk, arrival, last and arrival == bounds[k])
         for i, j in wiring.drives.items():
             plant_inputs[i] = cmd[j]
-
-        def rhs(t, yv):
-            u = list(plant_inputs)
-            for i, f in free:
-                u[i] = f(t)
-            dx = side.update(t, yv.reshape(nxp, n_runs), u, params)
-            return np.array([np.broadcast_to(v, (n_runs,)) for v in dx]).reshape(-1)
-
-        last = k == samples.size - 1
-        t_a, t_b = tk, bounds[k]
-        stop = times.size if last else int(np.searchsorted(times, t_b, side="left"))
-        if t_b - t_a <= 1e-12 * max(1.0, abs(t_b)):  # the last sample is the final time
-            states[:, :, done:] = xp[:, :, None]
-            break
-        ev = times[done:stop]
-        t_eval = ev if ev.size and ev[-1] >= t_b else np.append(ev, t_b)
-        try:
-            with np.errstate(over="ignore", invalid="ignore"):
-                sol = solve_ivp(rhs, (t_a, t_b), xp.reshape(-1), t_eval=t_eval,
-                                events=diverged, **opts)
-        except ModelRangeError as err:  # a block's equations left their range
-            raise SimulationError(
-                f"the sampled loop: {err.reason}: a run left the model's range",
-                t_a if err.time is None else err.time, err.state,
-            ) from err
-        if sol.status != 0 or sol.t.size != t_eval.size or not np.all(np.isfinite(sol.y)):
-            end = sol.y[:, -1].reshape(nxp, n_runs) if sol.y.size else xp
-            run = int(np.argmax(np.nan_to_num(np.abs(end), nan=np.inf).max(axis=0)))
-            raise SimulationError(
-                f"integration of the sampled loop failed between the samples at "
-                f"{t_a:.6g} and {t_b:.6g} s ({sol.message})"
-                + (f" in run {(first or 0) + run}" if named else ""),
-                t_a, dict(zip(side.names, xp[:, run].tolist(), strict=True)),
-                hint="the loop diverged: a period too long for the gains, or a "
-                "perturbation that makes the plant unstable; check period, params and gains",
-            )
-        nfev += int(sol.nfev)
-        x_eval = sol.y.reshape(nxp, n_runs, -1)
-        states[:, :, done:stop] = x_eval[:, :, : stop - done]
-        done = stop
-        xp = x_eval[:, :, -1]
+        if arrival < bounds[k] or not offset:
+            advance(arrival, bounds[k], last)
     return states, held, ctrl_states, ctrl_inputs, samples, nfev
+
+
+def _in_force(samples, times, offset=0.0):
+    """Index of the sample whose value is in force at each time (-1: none yet).
+
+    A value taken at ``t_k`` holds from ``t_k + offset`` (right-continuous).
+    """
+    return np.searchsorted(samples + offset, times * (1 + 1e-12) + 1e-12, side="right") - 1
+
+
+def _held(values, index):
+    """`values` (last axis: samples) at the samples `index`, zero where it is -1."""
+    out = values[..., np.maximum(index, 0)]
+    out[..., index < 0] = 0.0
+    return out
 
 
 def _signals(given, external, times):
@@ -379,8 +429,8 @@ def _solver(solver_options):
 
 
 def simulate_sampled(
-    plant, controller, T, *, period, delay=0, psi_d=None, d=None, x0=None, params=None,
-    actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, **solver_options,
+    plant, controller, T, *, period, delay=0, delay_time=None, psi_d=None, d=None, x0=None,
+    params=None, actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, **solver_options,
 ):
     r"""Simulate a continuous plant under sampled controllers: the hybrid loop.
 
@@ -426,7 +476,15 @@ def simulate_sampled(
     delay : int, optional
         Computation delay in whole samples, >= 0 (default 0): every
         controller output is the one computed `delay` samples earlier (zero
-        before). Only when no controller is discrete already.
+        before), through a shift register of the outputs (extra controller
+        states). Only when no controller is discrete already.
+    delay_time : float, optional
+        Computation delay in seconds, >= 0, instead of `delay`: the outputs
+        computed at ``t_k`` reach the plant side at ``t_k + delay_time``
+        (zero commands before). Its whole periods are samples of `delay`
+        (``delay_time = 2 * period`` is ``delay = 2``); the fraction of a
+        period that is left lags the hold behind the samples, and works with
+        every controller. Default None (`delay` alone).
     psi_d : float, array_like or callable, optional
         Desired heading [rad] (a number, one value per time in `T`, or a
         callable of ``t``), read by the controller at the samples. Default 0.
@@ -459,9 +517,10 @@ def simulate_sampled(
         On the times `T`, in the order and with the names of
         :func:`closed_loop`'s: ``outputs`` the plant's outputs last first
         (``psi, r, v``), each actuator's output, then every controller's
-        outputs, held (a name already taken is ``<name>_c`` for a single
-        controller, ``<controller>_<name>`` for several: with an actuator of
-        output ``tau`` the commanded moment is ``'tau_c'``); ``inputs`` the
+        outputs, held as they reach the plant side (a name already taken is
+        ``<name>_c`` for a single controller, ``<controller>_<name>`` for
+        several: with an actuator of output ``tau`` the commanded moment is
+        ``'tau_c'``); ``inputs`` the
         loop's inputs (``psi_d`` first); ``states`` the plant's, the
         actuators', then the controllers' (held between samples), named
         ``'<system>_<state>'``, then, with a delay, the held outputs
@@ -471,8 +530,9 @@ def simulate_sampled(
         name), outputs and states there (with a delay, the held outputs
         ``'<output>_d<j>'``), by the controllers' own names, prefixed
         ``'<controller>_'`` where two controllers share one (the names of
-        ``sampled_controller(controller).state_labels`` for one); ``period``
-        and ``delay``.
+        ``sampled_controller(controller).state_labels`` for one); ``period``,
+        ``delay`` (whole samples) and ``delay_time`` [s] (``delay * period``
+        plus the fraction).
 
     Raises
     ------
@@ -480,8 +540,9 @@ def simulate_sampled(
         If `plant`, `actuator` or `controller` (or an entry of a sequence) is
         of the wrong kind, or an argument has the wrong type.
     ValueError
-        If `period` is not > 0, `delay` is not a whole number >= 0 or is
-        given with a controller that is discrete already, a discrete
+        If `period` is not > 0, `delay` is not a whole number >= 0 (or its
+        whole samples are given with a controller that is discrete already),
+        `delay_time` is negative or given with `delay`, a discrete
         controller's ``dt`` differs from `period` (the message names the
         argument, its ``dt`` and the period), the parts do not join by the
         rule of :func:`closed_loop` (its messages), an input is unknown, or
@@ -528,7 +589,7 @@ def simulate_sampled(
     (['chi_d', 'd'], ['psi_d', 'tau', 's', 'e1'])
     """
     period = _check_period(period)
-    delay = _check_delay(delay)
+    delay, offset = _delays(delay, delay_time, period)
     limit = check_real("limit", limit, positive=True)
     times = _time_vector(T)
     side, ctrl, wiring = _sides(plant, controller, actuator, period, delay)
@@ -548,19 +609,17 @@ def simulate_sampled(
     nxp = len(side.states)
     states, held, cstates, cinputs, samples, _ = _hybrid(
         side, ctrl, wiring, times, period, signals, state0[:nxp], state0[nxp:], run_params,
-        options, 1, limit,
+        options, 1, limit, offset=offset,
     )
     states, held, cstates, cinputs = states[:, 0], held[:, 0], cstates[:, 0], cinputs[:, 0]
     return _response(side, ctrl, wiring, times, signals, states, held, cstates, cinputs,
-                     samples, run_params, period, delay)
+                     samples, run_params, period, delay, offset)
 
 
 def _response(side, ctrl, wiring, times, signals, states, held, cstates, cinputs, samples,
-              run_params, period, delay):
-    # The sample in force at each output time (right-continuous hold).
-    index = np.clip(np.searchsorted(samples, times * (1 + 1e-12) + 1e-12, side="right") - 1,
-                    0, samples.size - 1)
-    commands = held[:, index]
+              run_params, period, delay, offset):
+    # The sample in force at each output time (right-continuous hold, `offset` late).
+    commands = _held(held, _in_force(samples, times, offset))
     plant_u = [None] * len(side.inputs)
     for i, j in wiring.drives.items():
         plant_u[i] = commands[j]
@@ -581,7 +640,7 @@ def _response(side, ctrl, wiring, times, signals, states, held, cstates, cinputs
     ext = np.array([[signals[name](t) for t in times] for name in wiring.inputs]).reshape(
         len(wiring.inputs), times.size)
     resp = ct.TimeResponseData(
-        times, outputs, np.vstack([states, cstates[:, index]]), ext,
+        times, outputs, np.vstack([states, cstates[:, _in_force(samples, times)]]), ext,
         output_labels=list(wiring.labels), state_labels=list(side.names + ctrl.names),
         input_labels=list(wiring.inputs), sysname=f"{ctrl.name}_sampled_loop",
         params=dict(run_params),
@@ -596,5 +655,5 @@ def _response(side, ctrl, wiring, times, signals, states, held, cstates, cinputs
         params=dict(run_params),
     )
     resp.params = dict(run_params)
-    resp.period, resp.delay = period, delay
+    resp.period, resp.delay, resp.delay_time = period, delay, delay * period + offset
     return resp

@@ -8,7 +8,7 @@ import numpy as np
 from .._validation import check_names, check_real
 from ..blocks.loop_rule import as_parts
 from ..blocks.protocol import block_of
-from .hybrid import _arguments, _hybrid, _sides, _solver
+from .hybrid import _arguments, _delays, _held, _hybrid, _in_force, _sides, _solver
 from .response import (
     DIVERGENCE_LIMIT,
     SimulationError,
@@ -49,7 +49,9 @@ class SampledBatchResult:
     period : float
         Sampling period [s].
     delay : int
-        Computation delay [samples].
+        Computation delay [samples] (its whole samples).
+    delay_time : float
+        Computation delay [s]: from a sample to the plant side.
 
     Attributes
     ----------
@@ -77,6 +79,7 @@ class SampledBatchResult:
     command_labels: tuple
     period: float
     delay: int
+    delay_time: float
 
     @property
     def n_runs(self):
@@ -125,8 +128,8 @@ def _runs(name, value):
 
 
 def simulate_sampled_batch(
-    plant, controller, T, *, period, delay=0, psi_d=None, d=None, x0=None, params=None,
-    actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, **solver_options,
+    plant, controller, T, *, period, delay=0, delay_time=None, psi_d=None, d=None, x0=None,
+    params=None, actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, **solver_options,
 ):
     r"""Simulate ``N`` sampled loops at once: the batched hybrid loop, over blocks.
 
@@ -155,6 +158,9 @@ def simulate_sampled_batch(
         Sampling period [s], > 0.
     delay : int, optional
         Computation delay in whole samples, >= 0 (default 0).
+    delay_time : float, optional
+        Computation delay in seconds, >= 0, instead of `delay`, as
+        :func:`simulate_sampled`. Default None.
     psi_d : float, array_like or callable, optional
         Desired heading [rad]: a number, an array of shape ``(N,)``, or a
         callable ``psi_d(t)`` returning either. Default 0.
@@ -188,7 +194,7 @@ def simulate_sampled_batch(
         python-control system without array equations: :func:`simulate_sampled`
         runs it), or an argument has the wrong type.
     ValueError
-        If `period`, `delay`, `x0`, `params` or `inputs` is invalid, the
+        If `period`, `delay`, `delay_time`, `x0`, `params` or `inputs` is invalid, the
         parts do not join (the messages of :func:`closed_loop`), or per-run
         arguments disagree on ``N``.
     SimulationError
@@ -211,7 +217,7 @@ def simulate_sampled_batch(
     [True, False, False]
     """
     period = _check_period(period)
-    delay = _check_delay(delay)
+    delay, offset = _delays(delay, delay_time, period)
     limit = check_real("limit", limit, positive=True)
     times = _time_vector(T)
     block_of(plant, "plant")  # the batch needs array equations
@@ -270,22 +276,21 @@ def simulate_sampled_batch(
         signals[name] = value if callable(value) else (lambda t, v=value: v)
     run_params = {**accepted, **run_values}
     result, _, _ = _batch_run(side, ctrl, wiring, times, period, delay, signals, state0.T,
-                              run_params, _solver(solver_options), limit, n_runs)
+                              run_params, _solver(solver_options), limit, n_runs,
+                              offset=offset)
     return result
 
 
 def _batch_run(side, ctrl, wiring, times, period, delay, signals, state0, run_params, options,
-               limit, n_runs, per_run=True, first=None):
+               limit, n_runs, per_run=True, first=None, offset=0.0):
     """The batched hybrid loop from checked arguments (`state0` of shape (nx, N)):
     the result, the controller's states on `times` and the RHS evaluations."""
     nxp = len(side.states)
     states, held, cstates, _, samples, nfev = _hybrid(
         side, ctrl, wiring, times, period, signals, state0[:nxp], state0[nxp:], run_params,
-        options, n_runs, limit, per_run, first,
+        options, n_runs, limit, per_run, first, offset,
     )
-    index = np.clip(np.searchsorted(samples, times * (1 + 1e-12) + 1e-12, side="right") - 1,
-                    0, samples.size - 1)
-    commands = held[:, :, index]  # (ny, N, n_t)
+    commands = _held(held, _in_force(samples, times, offset))  # (ny, N, n_t)
     plant_u = [None] * len(side.inputs)
     for i, j in wiring.drives.items():
         plant_u[i] = commands[j].reshape(-1)
@@ -313,8 +318,9 @@ def _batch_run(side, ctrl, wiring, times, period, delay, signals, state0, run_pa
         outputs=outputs.transpose(1, 0, 2), output_labels=wiring.labels,
         sample_time=samples, commands=held.transpose(1, 0, 2),
         command_labels=tuple(ctrl.outputs), period=period, delay=delay,
+        delay_time=delay * period + offset,
     )
-    return result, cstates[:, :, index].transpose(1, 0, 2), nfev
+    return result, cstates[:, :, _in_force(samples, times)].transpose(1, 0, 2), nfev
 
 
 def sampled_batch(
