@@ -9,6 +9,7 @@ from auv_control import (
     ismc_controller,
     predict_chattering,
     simulate_delayed,
+    simulate_sampled,
     sliding_mode_law,
     smc_controller,
     sta_controller,
@@ -148,3 +149,57 @@ def test_simulate_delayed_names_bad_x0_and_batch_lengths():
     with pytest.raises(ValueError, match=r"share one batch length.*beta.*: 2.*'d'.*: 3"):
         simulate_delayed(plant, smc, 0.1, params={"beta": np.array([10.0, 20.0])},
                          inputs={"d": lambda t: np.zeros(3)})
+
+
+def test_a_held_delayed_run_of_a_static_law_is_the_sampled_loop_with_a_delay_in_seconds():
+    # hold = T, delay = tau: the plant gets the moment computed at the last t_k
+    # with t_k + tau <= t, which is simulate_sampled(period=T, delay_time=tau) for
+    # a law without states. Two integrations (RK4 at 1 ms with a history buffer,
+    # RK45 between the switching instants) agree to their own accuracy.
+    plant, smc, T, tau = steering_plant(), smc_controller(), 0.05, 0.02
+    fixed = simulate_delayed(plant, smc, 4.0, hold=T, delay=tau, x0={"psi": 0.5})
+    sampled = simulate_sampled(plant, smc, 4.0, period=T, delay_time=tau, x0={"psi": 0.5},
+                               rtol=1e-10, atol=1e-12)
+    every = slice(None, None, 10)  # the 10 ms output grid of simulate_sampled
+    np.testing.assert_allclose(sampled.outputs["psi"], fixed.states["psi"][every], atol=1e-9)
+    np.testing.assert_allclose(sampled.outputs["tau"], fixed.outputs["tau_applied"][every],
+                               atol=1e-6)
+    # With a state the two differ: the hold samples only the command, the ISMC's
+    # integral runs on continuously in simulate_delayed and by forward Euler at
+    # the samples in simulate_sampled, a difference of order T in z.
+    fixed = simulate_delayed(plant, ismc_controller(), 4.0, hold=T, delay=tau,
+                             x0={"psi": 0.5})
+    sampled = simulate_sampled(plant, ismc_controller(), 4.0, period=T, delay_time=tau,
+                               x0={"psi": 0.5})
+    gap = np.max(np.abs(sampled.states["ismc_z"] - fixed.states["ismc_z"][every]))
+    assert 0.1 * T < gap < T
+
+
+def test_a_fixed_step_response_is_a_python_control_response():
+    plant, smc = steering_plant(), smc_controller()
+    one = simulate_delayed(plant, smc, 0.2, delay=0.02, x0={"psi": 1.0})
+    resp = one.to_response()
+    assert resp.output_labels == ["tau", "s", "e1", "tau_applied"]
+    assert resp.state_labels == ["v", "r", "psi"] and resp.ntraces == 0
+    for name, values in (*one.outputs.items(), *one.states.items()):
+        where = resp.outputs if name in one.outputs else resp.states
+        np.testing.assert_array_equal(where[name], values)
+    assert one.plot().axes.shape == (4, 1)
+    # a batch: one trace per run, python-control's (signals, traces, times)
+    batch = simulate_delayed(plant, smc, 0.2, delay=0.02, x0={"psi": 1.0},
+                             params={"beta": np.array([10.0, 20.0, 30.0])})
+    traces = batch.to_response()
+    assert traces.ntraces == 3 and traces.trace_labels == ["run 0", "run 1", "run 2"]
+    np.testing.assert_array_equal(traces.states["psi"], batch.states["psi"].T)
+    np.testing.assert_array_equal(traces.outputs["tau"], batch.outputs["tau"].T)
+    # run 1 has the default beta = 20: the single run
+    np.testing.assert_allclose(traces.outputs["tau"][1], one.outputs["tau"], rtol=1e-12)
+
+
+def test_a_fixed_step_response_goes_to_pandas():
+    pandas = pytest.importorskip("pandas")
+    batch = simulate_delayed(steering_plant(), smc_controller(), 0.1, delay=0.02,
+                             x0={"psi": 1.0}, params={"beta": np.array([10.0, 20.0])})
+    frame = batch.to_pandas()
+    assert isinstance(frame, pandas.DataFrame) and len(frame) == 2 * batch.time.size
+    np.testing.assert_array_equal(frame["psi"], batch.states["psi"].T.reshape(-1))

@@ -79,6 +79,12 @@ class FixedStepResponse:
     failed : bool or ndarray of bool, optional
         Which runs diverged (with ``on_divergence='nan'``); default False.
 
+    See Also
+    --------
+    simulate_sampled : the sampled loop (``delay_time=`` seconds), a
+        ``control.TimeResponseData``; for a static controller under a hold it
+        is the same loop as ``simulate_delayed(..., hold=period, delay=...)``.
+
     Examples
     --------
     >>> import numpy as np
@@ -91,6 +97,88 @@ class FixedStepResponse:
     states: dict
     outputs: dict
     failed: object = False
+
+    def to_response(self):
+        """The run as a python-control ``TimeResponseData``.
+
+        Returns
+        -------
+        control.TimeResponseData
+            ``outputs`` the entries of `outputs` and ``states`` those of
+            `states`, in their order and with their names; no inputs. A batch
+            of ``N`` runs is ``N`` traces (``trace_labels`` ``'run 0'``, ...,
+            the time axis last, as python-control keeps it), so ``plot()``
+            draws every run and ``to_pandas()`` gives one row per run and time.
+
+        Examples
+        --------
+        >>> from auv_control import simulate_delayed, smc_controller, steering_plant
+        >>> resp = simulate_delayed(steering_plant(), smc_controller(), 0.1, delay=0.02,
+        ...                         x0={"psi": 1.0}).to_response()
+        >>> resp.output_labels, resp.state_labels, resp.outputs.shape
+        (['tau', 's', 'e1', 'tau_applied'], ['v', 'r', 'psi'], (4, 101))
+        """
+        signals = [*self.states.values(), *self.outputs.values()]
+        runs = np.shape(signals[0])[1] if signals and np.ndim(signals[0]) == 2 else None
+
+        def stack(values):
+            # (n,) or (n, N) per signal, to python-control's (signals, [N,] n)
+            shape = (len(values), self.time.size) if runs is None else (
+                len(values), runs, self.time.size)
+            return np.array([np.transpose(v) for v in values], dtype=float).reshape(shape)
+
+        return ct.TimeResponseData(
+            self.time, stack(list(self.outputs.values())), stack(list(self.states.values())),
+            None, output_labels=list(self.outputs), state_labels=list(self.states),
+            multi_trace=runs is not None, issiso=False, sysname="simulate_delayed",
+            trace_labels=None if runs is None else [f"run {i}" for i in range(runs)],
+        )
+
+    def plot(self, *args, **kwargs):
+        """Plot the run with python-control (``to_response().plot(...)``).
+
+        Parameters
+        ----------
+        *args, **kwargs
+            Passed to ``control.TimeResponseData.plot`` (``plot_states=True``,
+            ``ax=...``, ...).
+
+        Returns
+        -------
+        control.ControlPlot
+
+        Examples
+        --------
+        >>> from auv_control import simulate_delayed, smc_controller, steering_plant
+        >>> resp = simulate_delayed(steering_plant(), smc_controller(), 0.1, delay=0.02,
+        ...                         x0={"psi": 1.0})
+        >>> resp.plot().axes.shape  # one axis per output
+        (4, 1)
+        """
+        return self.to_response().plot(*args, **kwargs)
+
+    def to_pandas(self):
+        """The run as a pandas ``DataFrame`` (``to_response().to_pandas()``; needs pandas).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``time`` (and ``trace`` for a batch), then the outputs
+            and the states by name.
+
+        Raises
+        ------
+        ImportError
+            If pandas is not installed (python-control's message).
+
+        Examples
+        --------
+        >>> from auv_control import simulate_delayed, smc_controller, steering_plant
+        >>> resp = simulate_delayed(steering_plant(), smc_controller(), 0.1, delay=0.02)
+        >>> list(resp.to_pandas().columns)  # needs pandas  # doctest: +SKIP
+        ['time', 'tau', 's', 'e1', 'tau_applied', 'v', 'r', 'psi']
+        """
+        return self.to_response().to_pandas()
 
 
 def _signal(name, value):
