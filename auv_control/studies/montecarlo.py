@@ -8,15 +8,14 @@ reduced to its metrics (:func:`metrics_from_arrays`) on the output grid of
 :meth:`Scenario.times`, so that a run here and the same run through
 :func:`run_scenario` give the same metrics; only those, and a coarse heading
 envelope, are kept, so memory is bounded by the chunk size. Chunks can go to
-any ``concurrent.futures.Executor``. A run whose integration fails is marked
-diverged (``nan`` metrics) and the others go on.
+any ``concurrent.futures.Executor``, pickled with ``cloudpickle``, the loop's
+blocks with them. A run whose integration fails is marked diverged (``nan``
+metrics) and the others go on.
 """
 
 import concurrent.futures
 import dataclasses
-import io
 import numbers
-import signal
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -29,7 +28,8 @@ from ..simulation.batch import ENGINES, batch_kernel, batch_loop, simulate_batch
 from ..simulation.batch_inputs import steering_coefficients
 from ..simulation.response import SimulationError
 from ..vehicles.parameters import SteeringParameters, check_parameters
-from .metrics import METRIC_COLUMNS, METRIC_KEYS, metrics_from_arrays
+from ._montecarlo_tasks import MonteCarloResult, chunk_bounds, collect, merge_envelope, nearest
+from .metrics import METRIC_KEYS, metrics_from_arrays
 from .scenario import UNCERTAIN, Scenario, get_scenario
 
 __all__ = ["monte_carlo", "MonteCarloResult"]
@@ -74,114 +74,6 @@ DEFAULT_SETUP = {
     "controller": "smc",
     "model": None,
 }
-
-
-@dataclasses.dataclass(frozen=True, eq=False)
-class MonteCarloResult:
-    """Per-run parameters and metrics of a Monte Carlo study, and its summary.
-
-    Returned by :func:`monte_carlo`; all arrays have one entry (row) per run.
-
-    Parameters
-    ----------
-    coefficients : tuple of str
-        Names of the uncertain coefficients, the columns of `factors`.
-    factors : ndarray, shape (n, k)
-        Factor applied to each uncertain coefficient, in ``[1 - box, 1 + box]``.
-    params : dict of ndarray
-        Every plant coefficient by field name, shape ``(n,)``, in its SI unit.
-    metrics : dict of ndarray
-        The metrics of :func:`metrics_from_arrays` by name, shape ``(n,)``.
-    final_error : ndarray, shape (n,)
-        ``|e1|`` at the end of the horizon [rad].
-    converged : ndarray of bool, shape (n,)
-        Whether the run converged (see :func:`monte_carlo`).
-    diverged : ndarray of bool, shape (n,)
-        Whether the run diverged: its integration failed, or a state, ``s``
-        or ``tau`` passed the divergence bound of :func:`simulate`. Its
-        metrics and final error are ``nan`` and its heading is left out of
-        the envelope: it is counted, never averaged.
-    summary : dict
-        Fraction converged and the worst cases; see :func:`monte_carlo`.
-    envelope : dict
-        ``'time'`` [s] of the coarse grid and, over the runs at each time,
-        ``'min'``, ``'max'``, ``'mean'``, ``'std'`` of the heading [rad], and
-        ``'percentiles'`` (dict: percentile [%] -> array [rad]) when the
-        headings were kept.
-    psi : ndarray, shape (n, n_grid) or None
-        Heading of every run on the coarse grid [rad], if kept.
-    settings : dict
-        The study's arguments (``n``, ``box``, ``sampler``, ``seed``,
-        ``controller``, ``scenario`` (its name), ``coefficients``,
-        ``duration`` [s], ``dt`` [s], ``tail`` [s], ``threshold`` [rad],
-        ``chunk_size`` (the runs of the largest chunk), ``psi_d`` [rad]).
-
-    Examples
-    --------
-    >>> from auv_control import monte_carlo
-    >>> mc = monte_carlo(8, seed=1, duration=10.0)
-    >>> mc.factors.shape, mc.summary["fraction_converged"]
-    ((8, 10), 1.0)
-    """
-
-    coefficients: tuple
-    factors: np.ndarray
-    params: dict
-    metrics: dict
-    final_error: np.ndarray
-    converged: np.ndarray
-    diverged: np.ndarray
-    summary: dict
-    envelope: dict
-    psi: np.ndarray | None
-    settings: dict
-
-    @property
-    def n_runs(self):
-        """Number of runs."""
-        return self.factors.shape[0]
-
-    def to_csv(self):
-        """Return the runs as CSV text, one row per run.
-
-        Returns
-        -------
-        str
-            Columns ``run``, ``converged``, the factor of each uncertain
-            coefficient (``factor_<name>``), every coefficient's value, the
-            final error ``final_error_rad``, the metrics (their units in
-            the header: ``settling_time_s``, ...) and ``diverged`` (1 if the
-            run's integration failed; its numbers are then ``nan``).
-
-        Examples
-        --------
-        >>> from auv_control import monte_carlo
-        >>> text = monte_carlo(2, seed=0, duration=10.0).to_csv()
-        >>> text.splitlines()[0].split(",")[:3]
-        ['run', 'converged', 'factor_m']
-        """
-        columns = {"run": np.arange(self.n_runs), "converged": self.converged.astype(int)}
-        for j, name in enumerate(self.coefficients):
-            columns[f"factor_{name}"] = self.factors[:, j]
-        columns |= self.params
-        columns["final_error_rad"] = self.final_error
-        for key in METRIC_KEYS:
-            columns[METRIC_COLUMNS[key]] = self.metrics[key]
-        columns["diverged"] = self.diverged.astype(int)
-        buffer = io.StringIO()
-        buffer.write(",".join(columns) + "\n")
-        table = np.column_stack([np.asarray(c, dtype=float) for c in columns.values()])
-        for row in table:
-            buffer.write(",".join(_format(x) for x in row) + "\n")
-        return buffer.getvalue()
-
-
-def _format(x):
-    if np.isnan(x):
-        return "nan"
-    if float(x).is_integer() and abs(x) < 1e15:
-        return str(int(x))
-    return repr(float(x))
 
 
 def _check_seed(seed):
@@ -410,8 +302,6 @@ def monte_carlo(
         defaults.
     actuator : Block, optional
         An actuator between controller and plant, as for :func:`closed_loop`.
-        (With `workers`, blocks must be picklable: functions defined at a
-        module's top level.)
     coefficients : sequence of str, optional
         The uncertain coefficients (field names of
         :class:`SteeringParameters`, or parameter names of `plant`). Default:
@@ -432,10 +322,14 @@ def monte_carlo(
     executor : concurrent.futures.Executor, optional
         Runs the chunks (``executor.submit``), e.g. a ``ThreadPoolExecutor``,
         a ``ProcessPoolExecutor`` or a ``dask.distributed`` client's
-        ``get_executor()``. Default: in this process.
+        ``get_executor()``. Default: in this process. A chunk sent to
+        another process is pickled with ``cloudpickle``: the blocks (systems
+        are turned into their blocks first) and a callable ``d`` travel by
+        value, lambdas and closures included; a worker needs this package
+        and cloudpickle installed.
     workers : int, optional
         Convenience: run on a ``ProcessPoolExecutor`` of this many processes,
-        >= 1 (not together with `executor`).
+        >= 1 (not together with `executor`), the chunks shipped as above.
     chunk_size : int, optional
         Runs per batched solve, >= 1 (the last chunk holds the rest).
         Default: ``n`` split into ``ceil(n / 2000)`` chunks as even as can
@@ -535,19 +429,19 @@ def monte_carlo(
     named = controller is None or isinstance(controller, str)
     if controller is not None and named:
         check_choice("controller", controller, CONTROLLERS)
-    elif not named:
-        block_of(controller, "controller")
-    plant_block = None if plant is None else block_of(plant, "plant")
-    if actuator is not None:
-        block_of(actuator, "actuator")
+    # Blocks from here on: they, never python-control systems, go to the workers.
+    if not named:
+        controller = block_of(controller, "controller")
+    plant = None if plant is None else block_of(plant, "plant")
+    actuator = None if actuator is None else block_of(actuator, "actuator")
     box = check_real("box", box, positive=True)
     if not box < 1:
         raise ValueError(f"box must be < 1 (a factor 1 - box must stay positive), got {box!r}")
     if model is not None:  # None: the scenario's model
         model = check_parameters("model", model)
-    fields = SteeringParameters.fields() if plant_block is None else tuple(plant_block.params)
+    fields = SteeringParameters.fields() if plant is None else tuple(plant.params)
     if coefficients is None:
-        coefficients = UNCERTAIN if plant_block is None else tuple(
+        coefficients = UNCERTAIN if plant is None else tuple(
             f for f in fields if f != "u0")
     if isinstance(coefficients, str) or not isinstance(coefficients, Sequence):
         raise TypeError(
@@ -607,27 +501,21 @@ def monte_carlo(
     kwargs["engine"] = _study_engine(engine, loop, n, period, kwargs)
 
     factors = _sample_factors(n, k, box, sampler, seed)
-    nominal = model.as_dict() if plant_block is None else dict(plant_block.params)
+    nominal = model.as_dict() if plant is None else dict(plant.params)
     params = {f: np.full(n, float(nominal[f])) for f in fields}
     for j, name in enumerate(coefficients):
         params[name] = nominal[name] * factors[:, j]
-    if plant_block is None:
+    if plant is None:
         steering_coefficients("the sampled coefficients", params, model)  # each run valid
 
     times = kwargs["T"]
-    index = _nearest(times, np.linspace(times[0], times[-1], grid))
-    bounds = _chunk_bounds(n, chunk_size)
+    index = nearest(times, np.linspace(times[0], times[-1], grid))
+    bounds = chunk_bounds(n, chunk_size, CHUNK_SIZE)
     tasks = [
         (kwargs, {f: v[a:b] for f, v in params.items()}, model, index, keep_psi, tail, command)
         for a, b in zip(bounds[:-1], bounds[1:], strict=True)
     ]
-    if workers is not None:
-        with concurrent.futures.ProcessPoolExecutor(
-            max_workers=workers, initializer=_ignore_interrupt
-        ) as pool:
-            chunks = _collect(pool, tasks, n, progress)
-    else:
-        chunks = _collect(executor, tasks, n, progress)
+    chunks = collect(_run_chunk, tasks, n, progress, executor=executor, workers=workers)
 
     metrics = {key: np.concatenate([c["metrics"][key] for c in chunks]) for key in METRIC_KEYS}
     final = np.concatenate([c["final_error"] for c in chunks])
@@ -637,7 +525,7 @@ def monte_carlo(
     # The window of the steady-state error ends at the last sample, so its
     # max bounds the final error: one test covers both conditions.
     converged = ~diverged & settled & (metrics["steady_state_error_max"] <= threshold)
-    envelope = _envelope(chunks, times[index])
+    envelope = merge_envelope(chunks, times[index])
     psi = np.concatenate([c["psi"] for c in chunks]) if keep_psi else None
     if keep_psi and not diverged.all():
         envelope["percentiles"] = dict(
@@ -664,7 +552,7 @@ def monte_carlo(
     }
     settings = {
         "n": n, "box": box, "sampler": sampler, "seed": seed,
-        "controller": kwargs["controller"] if named else block_of(controller).name,
+        "controller": kwargs["controller"] if named else controller.name,
         "scenario": setup["name"], "coefficients": list(coefficients),
         "duration": float(times[-1]), "dt": setup["dt"], "tail": tail, "threshold": threshold,
         "chunk_size": int(np.diff(bounds).max()), "psi_d": kwargs["psi_d"], "period": period,
@@ -687,68 +575,3 @@ def _study_engine(engine, loop, n, period, kwargs):
         return "numpy"
     kernel = batch_kernel(engine, loop, "RK45", "per-run", callable(kwargs.get("d")), n)
     return "numpy" if kernel is None else "compiled"
-
-
-def _chunk_bounds(n, chunk_size):
-    """Indices where the chunks of `n` runs start, and `n`: from `n` and `chunk_size` only."""
-    if chunk_size is None:  # ceil(n / CHUNK_SIZE) chunks, as even as can be
-        return np.linspace(0, n, -(-n // CHUNK_SIZE) + 1).round().astype(int)
-    return np.append(np.arange(0, n, chunk_size), n)
-
-
-def _nearest(times, targets):
-    """Indices of the distinct samples of `times` nearest to each of `targets`."""
-    right = np.clip(np.searchsorted(times, targets), 1, times.size - 1)
-    left = right - 1
-    index = np.where(targets - times[left] <= times[right] - targets, left, right)
-    return np.unique(index)
-
-
-def _ignore_interrupt():
-    """Worker initializer: leave Ctrl-C to the parent, which cancels the chunks."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def _collect(executor, tasks, n, progress):
-    """Run the chunks, in order, on `executor` (or here); report progress."""
-    done, chunks = 0, []
-    if executor is None:
-        results = map(_run_chunk, tasks)
-    else:
-        futures = [executor.submit(_run_chunk, task) for task in tasks]
-        results = (future.result() for future in futures)
-    try:
-        for chunk in results:
-            chunks.append(chunk)
-            done += chunk["runs"]
-            if progress is not None:
-                progress(done, n)
-    except BaseException:
-        if executor is not None:
-            for future in futures:
-                future.cancel()
-        raise
-    return chunks
-
-
-def _envelope(chunks, time):
-    """Min, max, mean and std over the runs that did not diverge, merged chunk by chunk.
-
-    The mean and the sum of squared deviations are merged exactly (Chan et al.);
-    with no run left every statistic is ``nan``.
-    """
-    count, mean, m2 = 0, np.zeros(time.size), np.zeros(time.size)
-    low, high = np.full(time.size, np.inf), np.full(time.size, -np.inf)
-    for c in chunks:
-        if not c["count"]:
-            continue
-        total = count + c["count"]
-        delta = c["mean"] - mean
-        mean = mean + delta * c["count"] / total
-        m2 = m2 + c["m2"] + delta**2 * count * c["count"] / total
-        count = total
-        low, high = np.minimum(low, c["min"]), np.maximum(high, c["max"])
-    if not count:
-        nan = np.full(time.size, np.nan)
-        return {"time": time, "min": nan, "max": nan, "mean": nan, "std": nan}
-    return {"time": time, "min": low, "max": high, "mean": mean, "std": np.sqrt(m2 / count)}
