@@ -421,3 +421,21 @@ def test_a_python_control_actuator_gives_the_same_loop_as_a_block():
     assert a.output_labels == ac.closed_loop(steering_plant(), smc_controller(),
                                              actuator=lag).output_labels
     np.testing.assert_allclose(a.outputs, b.outputs, atol=1e-8)
+
+
+@pytest.mark.parametrize("analysis", ["sampled_loop", "chatter_map"])
+def test_a_discrete_controller_is_refused_with_the_remedy(analysis):
+    # A user's own discrete controller (a PD at 20 Hz) meets no bare "incompatible
+    # timebases": the message names the controller, its dt and what to give instead.
+    import control as ct
+
+    import auv_control as ac
+
+    pd = ct.nlsys(None, lambda t, x, u, p: [-60.0 * (u[1] - u[0]) - 30.0 * u[2]],
+                  inputs=["psi_d", "psi", "r"], outputs=["tau"], dt=0.05, name="pd",
+                  params={"beta": 20.0, "eps": 0.5})
+    call = (lambda: ac.sampled_loop(ac.steering_plant(), pd, 0.05)) if analysis == \
+        "sampled_loop" else (lambda: ac.chatter_map([0.05], [0.5], controller=pd))
+    with pytest.raises(ValueError, match=r"controller 'pd' is discrete \(dt = 0.05\); this "
+                                         r"analysis samples a continuous controller itself"):
+        call()

@@ -10,6 +10,7 @@ _MODULES = (
     "boundary_layer",
     "describing",
     "sampled",
+    "chatter",
     "trim",
 )
 

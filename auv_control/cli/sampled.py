@@ -51,12 +51,8 @@ def run(args):
     """Run ``sampled`` with parsed arguments; return the exit status."""
     import matplotlib.pyplot as plt
 
-    from ..analysis.sampled import (
-        chatter_amplitude,
-        chatter_bound,
-        chatter_threshold,
-        sampled_loop,
-    )
+    from ..analysis.chatter import chatter_amplitude, chatter_bound, chatter_threshold
+    from ..analysis.sampled import sampled_loop
     from ..controllers.sliding_mode import CONTROLLERS
     from ..plotting.sampled import plot_sampled_responses
     from ..simulation.hybrid import simulate_sampled

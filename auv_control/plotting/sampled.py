@@ -40,7 +40,7 @@ def plot_chatter_map(cmap):
     import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
 
-    from ..analysis.sampled import ChatterMap
+    from ..analysis.chatter import ChatterMap
 
     if not isinstance(cmap, ChatterMap):
         raise TypeError(f"cmap must be a ChatterMap (chatter_map()), got {type(cmap).__name__}")
