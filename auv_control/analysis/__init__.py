@@ -8,6 +8,7 @@ _MODULES = (
     "loops",
     "stability",
     "boundary_layer",
+    "delayed",
     "describing",
     "sampled",
     "chatter",
