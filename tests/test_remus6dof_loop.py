@@ -14,6 +14,8 @@ from auv_control import (
     Block,
     closed_loop,
     compiled_available,
+    loop_margins,
+    loop_transfer,
     remus6dof_depth_controller,
     remus6dof_heading_controller,
     remus6dof_linearize,
@@ -172,3 +174,22 @@ def test_simulate_sampled_is_the_sampled_batch_and_converges_to_the_continuous_l
     # A zero-order hold converges at first order in the period: halving it halves the error.
     assert errors[0.02] < errors[0.04]
     assert errors[0.04] / errors[0.02] == pytest.approx(2.0, rel=0.25)
+
+
+def test_loop_at_a_time_each_command_closes_back_to_the_loop():
+    # Broken at any one command (the others closed) and closed again with unity
+    # feedback, L gives back the loop's own poles, less the two positions x, y that
+    # nothing reads (loop_transfer drops them: they would be poles at the origin).
+    start = trim_start(LOOP, inputs=INPUTS)
+    lin = ct.linearize(LOOP, start.states, start.inputs)
+    poles = np.linalg.eigvals(lin.A)
+    expected = np.sort_complex(poles[np.abs(poles) > 1e-9])
+    margins = loop_margins(PLANT, CONTROLLERS, actuator=_actuators(), operating_point=start)
+    assert list(margins) == ["delta_r", "delta_s", "thrust"]
+    for command in margins:
+        L = loop_transfer(PLANT, CONTROLLERS, at=command, actuator=_actuators(),
+                          operating_point=start)
+        assert "remus6dof_x" not in L.state_labels and "remus6dof_y" not in L.state_labels
+        closed = np.linalg.eigvals(ct.feedback(L, 1).A)
+        np.testing.assert_allclose(np.sort_complex(closed), expected, rtol=1e-6, atol=1e-8)
+        assert margins[command].closed_loop_stable

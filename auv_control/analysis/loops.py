@@ -134,7 +134,9 @@ def loop_transfer(plant, controller, psi_d=0.0, at=None, params=None, *, d=0.0,
         moment injected at the plant input) to ``tau_out``, minus the
         controller's moment (or from ``psi_in``, the heading the controller
         sees, to ``psi_out``, minus the plant's heading); its states are the
-        loop's (``auv_v, auv_r, auv_psi``, then the controller's).
+        loop's (``auv_v, auv_r, auv_psi``, then the controller's), less any
+        integrator that nothing reads (the 6-DOF's positions ``x``, ``y``:
+        they leave ``L`` as it is and would only add poles at the origin).
 
     Raises
     ------
@@ -175,11 +177,32 @@ def loop_transfer(plant, controller, psi_d=0.0, at=None, params=None, *, d=0.0,
     lin = ct.linearize(opened, states, values, params=_check_params(loop, params),
                        copy_names=True)
     channel = lin[f"{label}_out", f"{label}_in"]
+    keep = _felt_states(channel.A, channel.C)
     return ct.ss(
-        channel.A, channel.B, -channel.C, -channel.D,
-        inputs=[f"{label}_in"], outputs=[f"{label}_out"], states=lin.state_labels,
-        name=f"L_{label}",
+        channel.A[np.ix_(keep, keep)], channel.B[keep], -channel.C[:, keep], -channel.D,
+        inputs=[f"{label}_in"], outputs=[f"{label}_out"],
+        states=[lin.state_labels[i] for i in keep], name=f"L_{label}",
     )
+
+
+def _felt_states(A, C):
+    """Indices of the states to keep: all but the integrators that nothing reads.
+
+    A pure integrator (its own derivative does not depend on it) whose value
+    enters no other state's derivative and no output, such as the 6-DOF's
+    north and east positions, is unobservable: removing it leaves the transfer
+    function exactly as it is, and removes a pole at the origin that no
+    feedback can move, which would otherwise read as a marginal closed loop.
+    Other unobservable states (a stable mode the law cancels) are kept.
+    """
+    keep = list(range(A.shape[0]))
+    while True:
+        sub_a, sub_c = A[np.ix_(keep, keep)], C[:, keep]
+        silent = [k for k in range(len(keep))
+                  if not np.any(sub_a[:, k]) and not np.any(sub_c[:, k])]
+        if not silent:
+            return keep
+        keep = [i for k, i in enumerate(keep) if k not in silent]
 
 
 def _given_point(loop, point):
