@@ -112,9 +112,7 @@ def _integrator(update, output, njit, module):
         for k in range(u.size):
             u[k] = uc[i, k] + ua[i, k] * np.cos(uw[i, k] * t) if ua[i, k] != 0.0 else uc[i, k]
         n = tu.size
-        if n == 1:  # no table: one value per run and input (zeros for simulate_batch)
-            for k in range(u.size):
-                u[k] += uv[i, k, 0]
+        if n == 0:  # no table (run() folds a one-time table into the constants)
             return
         # The interval (tu[j], tu[j + 1]] holding t, as np.searchsorted(tu, t) - 1 clipped
         # to [0, n - 2] finds it (python-control's convention), from the last one: the
@@ -342,7 +340,8 @@ class CompiledLoop:
             gets ``uv[i, k]`` interpolated linearly at ``t``, as
             ``np.interp(t, tu, uv[i, k])`` within ``[tu[0], tu[-1]]`` (and by
             the end intervals' lines beyond). A single time (n_tu = 1) adds
-            the constant ``uv[i, k, 0]``. Default: no table (zeros of one time).
+            the constant ``uv[i, k, 0]`` (folded into `c` before the run, so
+            that the kernel reads no table). Default: no table.
         rtol, atol : float
             Tolerances, as for one ``solve_ivp``.
         max_step : float, optional
@@ -418,7 +417,7 @@ class CompiledLoop:
         # Fresh, writable, C-ordered float copies: the one signature compiled.
         c, a, w = (np.array(v, dtype=float, order="C") for v in inputs)
         if table is None:
-            table = (np.array(times[:1]), np.zeros(c.shape + (1,)))
+            table = (np.zeros(0), np.zeros(c.shape + (0,)))
         tu, uv = (np.array(v, dtype=float, order="C") for v in table)
         if tu.ndim != 1 or uv.shape != c.shape + tu.shape:
             raise ValueError(
@@ -428,6 +427,8 @@ class CompiledLoop:
             )
         if not np.all(np.diff(tu) > 0):
             raise ValueError(f"table: the times tu must be strictly increasing, got {tu}")
+        if tu.size == 1:  # a constant: folded into c, so that the kernel reads no table
+            c, tu, uv = c + uv[:, :, 0], np.zeros(0), np.zeros(c.shape + (0,))
         with np.errstate(all="ignore"):
             self.integrate(np.array(times, dtype=float, order="C"),
                            np.array(x0, dtype=float, order="C"),
