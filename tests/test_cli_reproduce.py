@@ -21,6 +21,7 @@ from auv_control import (
 )
 from auv_control.cli import main
 from auv_control.plotting.responses import LINESTYLES
+from auv_control.studies._reproduce_report import _setup_lines, _upper, _verdict
 from auv_control.studies.metrics import METRIC_COLUMNS, METRIC_KEYS
 from auv_control.studies.reproduce import (
     OVERSHOOT_FLOOR,
@@ -28,9 +29,6 @@ from auv_control.studies.reproduce import (
     TABLE_WIDTH,
     ReproduceResult,
     _run_all,
-    _setup_lines,
-    _upper,
-    _verdict,
 )
 
 _simulation = importlib.import_module("auv_control.simulation.response")

@@ -49,9 +49,6 @@ import scipy.optimize
 from .._validation import check_real
 from ..vehicles.dynamics import STATES
 
-# studies/compare.py imports simulate_delayed from here; to go once it imports .delayed.
-from .delayed import simulate_delayed  # noqa: F401
-
 __all__ = ["predict_chattering", "Chattering"]
 
 

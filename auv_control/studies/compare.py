@@ -66,7 +66,7 @@ import scipy.integrate
 import scipy.optimize
 
 from .._validation import check_count, check_real
-from ..analysis.describing import simulate_delayed
+from ..analysis.delayed import simulate_delayed
 from ..blocks.compose import compose
 from ..blocks.protocol import Block, block_of
 from ..controllers.lqr import lqr_controller, lqr_design

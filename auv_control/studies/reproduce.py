@@ -12,9 +12,6 @@ import matplotlib.pyplot as plt
 
 from .._validation import check_choice, check_count
 from ..plotting.style import FIGURE_DPI
-
-# tests/test_cli_reproduce.py imports _setup_lines, _upper and _verdict from here;
-# they are not used in this module: to go once that test imports _reproduce_report.
 from ._reproduce_report import (
     METRICS_FILE,
     OVERSHOOT_FLOOR,
@@ -23,10 +20,7 @@ from ._reproduce_report import (
     _metrics_csv,
     _number,
     _report,
-    _setup_lines,  # noqa: F401
     _shown,
-    _upper,  # noqa: F401
-    _verdict,  # noqa: F401
 )
 from .figures import FIGURES, paper_figure
 from .metrics import METRIC_COLUMNS, METRIC_KEYS, response_metrics
