@@ -28,13 +28,13 @@ LAYERS = (
 #: One line per layer entry, shown in the picture.
 ROLES = {
     "cli": "auv-control and its commands",
-    "studies": "scenarios, metrics, reproduction,\nMonte Carlo, output files",
+    "studies": "paper, Monte Carlo, REMUS,\n6-DOF, comparison, output files",
     "plotting": "figure style; response, analysis\nand Monte Carlo figures",
-    "analysis": "operating points, linearisation,\nloop transfers, margins",
-    "simulation": "simulate, the batch engine",
+    "analysis": "operating points, trims, margins,\nsampled loops, chattering",
+    "simulation": "simulate, the batch engines,\nthe sampled loop",
     "controllers": "control laws, SMC, ISMC and\nthe other controllers, gains",
     "vehicles": "parameters, equations of motion,\nplants, actuators",
-    "blocks": "the block protocol, compose,\nclosed_loop",
+    "blocks": "the block protocol, compose,\nthe loop rule, the tracer",
     "_validation": "argument checks",
     "_version": "__version__",
     "_namespace": "builds each __all__",
