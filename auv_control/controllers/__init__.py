@@ -1,4 +1,10 @@
-"""The sliding-mode control laws and the SMC / ISMC controller IO systems."""
+"""Controllers: the control laws as array functions and the controller blocks on them.
+
+The paper's sliding-mode law and its SMC / ISMC (``laws``, ``sliding_mode``), the
+gain design for a finned vehicle (``gains``), the super-twisting, PID and LQR
+baselines, the reference model, and the heading, depth and speed autopilots of
+the 6-DOF REMUS (``remus6dof_autopilot``).
+"""
 
 from .._namespace import public_names
 

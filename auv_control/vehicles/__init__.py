@@ -1,4 +1,9 @@
-"""The vehicle: its parameters, equations of motion and plant IO system."""
+"""Vehicles: their coefficients, equations of motion, plant blocks and actuators.
+
+The paper's steering plane (``parameters``, ``dynamics``, ``plant``), the REMUS 100
+steering plane and Prestero's 6-DOF REMUS (``remus*``), and the fin, moment and
+propeller actuators (``actuators``).
+"""
 
 from .._namespace import public_names
 
