@@ -1,5 +1,6 @@
 """Batched simulation: agreement with the IO closed loop, closed forms, rejections."""
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
@@ -43,6 +44,11 @@ def _stack(key):
     return np.array([run[key] for run in RUNS])
 
 
+def _coefficients(plants):
+    """The plants' coefficients by field name, one per run: the dict form of params."""
+    return {f: np.array([getattr(p, f) for p in plants]) for f in P.fields()}
+
+
 @pytest.mark.parametrize("engine", ["numpy", "compiled"])
 @pytest.mark.parametrize("controller", ["smc", "ismc"])
 def test_batch_of_different_runs_agrees_with_simulate(controller, engine):
@@ -51,8 +57,8 @@ def test_batch_of_different_runs_agrees_with_simulate(controller, engine):
     if controller == "ismc":
         gains["a2"] = gains["a1"] ** 2 / 4
     res = simulate_batch(
-        T, [run["plant"] for run in RUNS], controller=controller, x0=_stack("x0"),
-        psi_d=_stack("psi_d"), d=_stack("d"), **gains, **TIGHT, engine=engine,
+        T, _coefficients([run["plant"] for run in RUNS]) | gains, controller=controller,
+        x0=_stack("x0"), psi_d=_stack("psi_d"), d=_stack("d"), **TIGHT, engine=engine,
     )
     assert isinstance(res, BatchResult) and res.engine == engine
     assert res.n_runs == len(RUNS) and res.states.shape == (4, 3 + (controller == "ismc"), 61)
@@ -92,7 +98,7 @@ def test_boundary_layer_dynamics_closed_form():
     e0 = np.array([1.0, -0.5, 0.2, 2.0])
     s0 = np.array([0.0, 0.3, -0.4, 0.1])  # |s0| < eps
     r0 = s0 - a1 * e0  # s = a1 e1 + r with psi_d = 0
-    res = simulate_batch(t, a1=a1, beta=beta, eps=eps,
+    res = simulate_batch(t, {"a1": a1, "beta": beta, "eps": eps},
                          x0=np.column_stack([np.zeros(4), r0, e0]), **TIGHT)
     ea, ek = np.exp(-a1[:, None] * t), np.exp(-k * t)
     expected = e0[:, None] * ea + s0[:, None] * (ea - ek) / (k - a1[:, None])
@@ -107,11 +113,12 @@ def test_constant_disturbance_offset_smc_and_its_removal_by_ismc():
     a1, beta, eps = 2.0, np.array([20.0, 10.0, 30.0]), np.array([0.5, 0.2, 1.0])
     plants = [P, P.perturbed(1.2), P.perturbed(0.8)]
     t = np.linspace(0.0, 20.0, 41)
-    smc = simulate_batch(t, plants, x0=[0, 0, 1.0], d=d, a1=a1, beta=beta, eps=eps)
+    gains = {"a1": a1, "beta": beta, "eps": eps}
+    smc = simulate_batch(t, _coefficients(plants) | gains, x0=[0, 0, 1.0], d=d)
     np.testing.assert_allclose(smc.e1[:, -1], eps * d / (a1 * beta * J), rtol=1e-5)
     assert eps[0] * d[0] / (1.0 * beta[0] * J) == pytest.approx(0.005988, abs=1e-6)
-    ismc = simulate_batch(t, plants, controller="ismc", x0=[0, 0, 1.0], d=d, a1=a1,
-                          a2=1.0, beta=beta, eps=eps)
+    ismc = simulate_batch(t, _coefficients(plants) | gains | {"a2": 1.0}, controller="ismc",
+                          x0=[0, 0, 1.0], d=d)
     np.testing.assert_allclose(ismc.e1[:, -1], 0.0, atol=1e-6)
 
 
@@ -160,7 +167,8 @@ def test_pooled_and_per_run_tolerances_meet_the_reference():
 
 def test_printed_sign_fixed_law_raises_simulation_error():
     with pytest.raises(SimulationError, match="batched") as info:
-        simulate_batch(np.linspace(0.0, 1.0, 11), x0=[0, 0, 1.0], law="sign-fixed")
+        simulate_batch(np.linspace(0.0, 1.0, 11), x0=[0, 0, 1.0],
+                       controller=smc_controller(law="sign-fixed"))
     assert info.value.time < 0.2
     assert set(info.value.state) == {"v", "r", "psi"}
 
@@ -170,23 +178,25 @@ def test_printed_sign_fixed_law_raises_simulation_error():
     [
         ({"controller": "pid"}, ValueError, "controller must be one of 'smc', 'ismc'"),
         ({"controller": "smcc"}, ValueError, "did you mean 'smc'"),
-        ({"law": "reused"}, ValueError, "law must be one of"),
-        ({"boundary": "sign"}, ValueError, "boundary must be one of"),
         ({"tolerance": "max"}, ValueError, "tolerance must be one of"),
         ({"method": "LSODA"}, ValueError, "method must be one of"),
-        ({"wrap": 1}, TypeError, "wrap must be True or False"),
         ({"rtol": 0.0}, ValueError, "rtol must be > 0"),
         ({"atol": "1e-9"}, TypeError, "atol must be a real number"),
         ({"max_step": -1.0}, ValueError, "max_step must be > 0"),
         ({"max_step": "0.1"}, TypeError, "max_step must be None or a number of seconds"),
         ({"model": P.as_dict()}, TypeError, "model must be a SteeringParameters"),
-        ({"a2": 0.5}, ValueError, "a2 is the ISMC's integral gain"),
-        ({"a1": 0.0}, ValueError, "a1 must be > 0"),
-        ({"a1": [1.0, -1.0]}, ValueError, r"a1\[1\] = -1.0 is invalid; need finite and > 0"),
-        ({"beta": "20"}, TypeError, "beta must be a number or an array"),
-        ({"eps": [[0.5]]}, ValueError, "eps must be a number or a 1-D array"),
-        ({"eps": [0.5, np.nan]}, ValueError, r"eps\[1\] = nan is invalid"),
-        ({"psi_d": [0.0, 1.0], "beta": [1.0, 2.0, 3.0]}, ValueError,
+        ({"params": {"a2": 0.5}}, ValueError,
+         r"params has unknown name 'a2'; accepted: .*a1, beta, eps"),  # the SMC has no a2
+        ({"params": {"a1": 0.0}}, ValueError, r"params\['a1'\] must be > 0"),
+        ({"params": {"a1": [1.0, -1.0]}}, ValueError,
+         r"params\['a1'\]\[1\] = -1.0 is invalid; need finite and > 0"),
+        ({"params": {"beta": "20"}}, TypeError, r"params\['beta'\] must be a number or an array"),
+        ({"params": {"eps": [[0.5]]}}, ValueError,
+         r"params\['eps'\] must be a number or a 1-D array"),
+        ({"params": {"eps": [0.5, np.nan]}}, ValueError, r"params\['eps'\]\[1\] = nan is invalid"),
+        ({"controller": "ismc", "params": {"a2": [0.25, -1.0]}}, ValueError,
+         r"params\['a2'\]\[1\] = -1.0 is invalid; need finite and >= 0"),
+        ({"psi_d": [0.0, 1.0], "params": {"beta": [1.0, 2.0, 3.0]}}, ValueError,
          "disagree on the number of runs"),
         ({"d_frequency": -1.0}, ValueError, "d_frequency must be >= 0"),
         ({"d_amplitude": np.inf}, ValueError, "d_amplitude must be finite"),
@@ -210,6 +220,48 @@ def test_printed_sign_fixed_law_raises_simulation_error():
 def test_rejections(kwargs, error, match):
     with pytest.raises(error, match=match):
         simulate_batch([0.0, 0.1], **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("option", "error", "match"),
+    [
+        ({"law": "reused"}, ValueError, "law must be one of"),
+        ({"boundary": "sign"}, ValueError, "boundary must be one of"),
+        ({"wrap": 1}, TypeError, "wrap must be True or False"),
+    ],
+)
+def test_a_law_boundary_or_wrap_is_chosen_by_a_controller_block(option, error, match):
+    # simulate_batch has no such keyword: the controller block that it takes checks them.
+    (name,) = option
+    with pytest.raises(TypeError, match=f"unexpected keyword argument '{name}'"):
+        simulate_batch([0.0, 0.1], **option)
+    with pytest.raises(error, match=match):
+        smc_controller(**option)
+
+
+def test_the_result_plots_its_outputs_with_python_control():
+    res = simulate_batch(np.linspace(0.0, 1.0, 11), x0=[[0, 0, 1.0], [0, 0, -1.0]],
+                         keep=("psi", "tau"))
+    cplt = res.plot()
+    try:
+        assert [ax.get_ylabel() for ax in cplt.axes[:, 0]] == ["psi", "tau"]
+        assert [len(lines) for lines in cplt.lines[:, 0]] == [2, 2]  # one line per run
+        np.testing.assert_array_equal(cplt.lines[1, 0][1].get_ydata(), res.tau[1])
+    finally:
+        plt.close(cplt.figure)
+    one = res.plot(runs=1, title="run 1")
+    try:
+        assert one.figure.get_suptitle() == "run 1" and len(one.lines[0, 0]) == 1
+        np.testing.assert_array_equal(one.lines[0, 0][0].get_ydata(), res.psi[1])
+    finally:
+        plt.close(one.figure)
+    columns = res.plot(overlay_traces=False)  # python-control's own layout: a run a column
+    try:
+        assert columns.axes.shape == (2, 2)
+    finally:
+        plt.close(columns.figure)
+    with pytest.raises(IndexError, match="out of range for 2 runs"):
+        res.plot(runs=[2])
 
 
 def test_rejects_bad_times():

@@ -74,7 +74,7 @@ FORMS = {
 def test_a_reference_over_time_agrees_with_simulate_run_by_run(form, engine):
     batch_value, run_value = FORMS[form]
     a1 = np.array([1.0, 2.0])
-    res = simulate_batch(T, x0=X0, a1=a1, inputs={"psi_d": batch_value()}, engine=engine,
+    res = simulate_batch(T, {"a1": a1}, x0=X0, inputs={"psi_d": batch_value()}, engine=engine,
                          **TIGHT)
     assert res.engine == engine and res.psi.shape == (2, T.size)
     for i in range(2):
@@ -182,7 +182,8 @@ def test_the_compiled_engine_checks_the_range_at_every_output_time(monkeypatch):
     _with_check(monkeypatch, lambda t, x, u, p: calls.append((t, np.array(x),
                                                               [np.array(v) for v in u], p)))
     table = np.stack([ramp(T), smooth_step(T)])
-    res = simulate_batch(T, x0=X0, a1=[1.0, 2.0], inputs={"psi_d": table}, engine="compiled")
+    res = simulate_batch(T, {"a1": [1.0, 2.0]}, x0=X0, inputs={"psi_d": table},
+                         engine="compiled")
     assert [c[0] for c in calls] == T.tolist()
     for j, (_, x, u, p) in enumerate(calls):
         np.testing.assert_array_equal(x, res.states[:, :, j].T)
@@ -290,10 +291,10 @@ def test_zero_reference_and_disturbance_suit_a_loop_without_them():
         ({"psi_d": np.sin}, TypeError,
          r"psi_d must be a number .*; for a reference that varies in time give "
          r"inputs=\{'psi_d': psi_d\}"),
-        ({"a1": [1.0, 2.0], "inputs": {"psi_d": [0.0, 1.0]}}, ValueError,
+        ({"params": {"a1": [1.0, 2.0]}, "inputs": {"psi_d": [0.0, 1.0]}}, ValueError,
          r"inputs\['psi_d'\] has 2 values, as many as the runs and as the times T: give it as "
          r"an array of shape \(N, n_t\) = \(2, 2\)"),
-        ({"a1": [1.0, 2.0], "inputs": {"psi_d": np.zeros((3, 2))}}, ValueError,
+        ({"params": {"a1": [1.0, 2.0]}, "inputs": {"psi_d": np.zeros((3, 2))}}, ValueError,
          r"disagree on the number of runs: params\['a1'\] has 2, inputs\['psi_d'\] has 3"),
         ({"plant": YAW, "controller": PD_REF, "psi_d": 0.5}, ValueError,
          r"psi_d = 0.5 is given, but the loop has no input 'psi_d' \(its inputs: psi_ref\)"),

@@ -237,7 +237,7 @@ def test_a_delay_in_whole_periods_is_the_delay_in_samples_and_the_batch_takes_se
     one = simulate_sampled(steering_plant(), smc_controller(), 1.0, period=0.05,
                            delay_time=0.07, x0={"psi": 1.0})
     assert batch.delay == 1 and batch.delay_time == pytest.approx(0.07)
-    np.testing.assert_allclose(batch.outputs[0], one.outputs, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(batch.to_response().outputs[:, 0], one.outputs, rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize(("kwargs", "error", "match"), [
@@ -290,14 +290,32 @@ def test_batch_equals_single_runs():
     for i, e in enumerate(eps):
         one = simulate_sampled(steering_plant(), ismc_controller(eps=e), 2.0, period=0.05,
                                delay=1, x0=[0, 0, 1.0], **tight)
-        np.testing.assert_allclose(res.output("psi")[i], one.outputs["psi"], atol=1e-9)
+        np.testing.assert_allclose(res.psi[i], one.outputs["psi"], atol=1e-9)
         np.testing.assert_allclose(res.commands[i], one.samples.outputs, atol=1e-6)
+
+
+def test_the_sampled_batch_result_is_a_batch_result_with_its_samples():
+    res = simulate_sampled_batch(steering_plant(), smc_controller(), 1.0, period=0.05,
+                                 x0=[[0, 0, 1.0], [0, 0, -1.0]])
+    assert isinstance(res, ac.SampledBatchResult) and isinstance(res, ac.BatchResult)
+    assert (res.controller, res.engine, res.dropped) == ("smc", "numpy", ())
+    assert res.nfev > 0 and res.state_labels == ("auv_v", "auv_r", "auv_psi")
+    assert res.output_labels == ("psi", "r", "v", "tau", "s", "e1")
+    np.testing.assert_array_equal(res.to_response(runs=1).outputs[3, 0], res.tau[1])
+    cplt = res.plot()
+    assert [ax.get_ylabel() for ax in cplt.axes[:, 0]] == list(res.output_labels)
+    # the held moment at each sample instant (an output time here) is that sample's command
+    k = np.rint(res.sample_time / 0.01).astype(int)
+    np.testing.assert_array_equal(res.tau[:, k], res.commands[:, res.command_labels.index("tau")])
+    # a continuous batch has no samples
+    with pytest.raises(AttributeError, match="BatchResult has no attribute or output 'commands'"):
+        ac.simulate_batch(0.1).commands  # noqa: B018
 
 
 def test_simulate_batch_and_monte_carlo_take_period_and_delay():
     times = np.linspace(0.0, 4.0, 401)
-    res = ac.simulate_batch(times, controller="ismc", x0=[0, 0, 1.0], period=0.05, delay=1,
-                            eps=np.array([0.5, 1.0]))
+    res = ac.simulate_batch(times, {"eps": np.array([0.5, 1.0])}, controller="ismc",
+                            x0=[0, 0, 1.0], period=0.05, delay=1)
     assert res.output_labels == ("psi", "r", "v", "tau", "s", "e1")
     assert res.state_labels == ("v", "r", "psi", "z")
     one = simulate_sampled(steering_plant(), ismc_controller(eps=1.0), times, period=0.05,

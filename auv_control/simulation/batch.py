@@ -10,27 +10,29 @@ the state of the batch is one flat vector, state by state
 the ISMC), integrated by a single ``scipy.integrate.solve_ivp`` whose
 right-hand side is :func:`batch_derivatives`: the blocks' own array equations
 on arrays of shape ``(N,)``. The controller's nominal model is closed over,
-never mixed with the plant's parameters.
+never mixed with the plant's parameters; its gains are its block's parameters.
+
+This module checks the arguments and builds the loop; ``_batch_engines.py``
+solves it (chunks, the numpy and compiled engines, the sampled loop) and
+``_batch_result.py`` holds the result.
 """
 
 import dataclasses
 import numbers
 from collections.abc import Mapping, Sequence
 
-import control as ct
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .._validation import check_choice, check_count, check_names, check_real
-from ..blocks.compose import batch_derivatives
 from ..blocks.loop import loop_block, loop_structure
 from ..blocks.loop_rule import as_parts
-from ..blocks.protocol import ModelRangeError, block_of
+from ..blocks.protocol import block_of
 from ..blocks.trace import TraceError
-from ..controllers.laws import BOUNDARY_LAYERS
-from ..controllers.sliding_mode import CONTROLLERS, ISMC_LAWS, SMC_LAWS
+from ..controllers.sliding_mode import CONTROLLERS
 from ..vehicles.parameters import SteeringParameters, check_parameters
 from ..vehicles.plant import steering_plant
+from ._batch_engines import solve_chunks
+from ._batch_result import BatchResult
 from .batch_inputs import (
     BatchInputs,
     batch_size,
@@ -38,11 +40,10 @@ from .batch_inputs import (
     initial_array,
     initial_states,
     per_run,
-    rows_of,
     steering_coefficients,
 )
-from .kernel import DIVERGED, FINISHED, TOO_SMALL_STEP, compile_loop, compiled_available
-from .response import DEFAULT_SOLVER, DIVERGENCE_LIMIT, SimulationError, _time_vector, beyond_limit
+from .kernel import compile_loop, compiled_available
+from .response import DEFAULT_SOLVER, DIVERGENCE_LIMIT, _time_vector
 
 __all__ = ["simulate_batch", "BatchResult"]
 
@@ -61,150 +62,10 @@ CHUNK_POINTS = 2_000_000
 #: tolerance's extra steps outweigh the per-call overhead they share.
 MAX_CHUNK = 2_000
 
-
-@dataclasses.dataclass(frozen=True, eq=False)
-class BatchResult:
-    """Time responses of a batch of closed loops, from :func:`simulate_batch`.
-
-    Every output of the loop is also an attribute: ``res.psi``, ``res.tau``
-    (each of shape ``(N, n_t)``).
-
-    Parameters
-    ----------
-    time : ndarray, shape (n_t,)
-        Output times [s].
-    states : ndarray, shape (N, nx, n_t)
-        States of each run, named by `state_labels` (for the paper's plant
-        ``v`` [m/s], ``r`` [rad/s], ``psi`` [rad], and for the ISMC ``z``
-        [rad·s], the integral of ``e1``); only the kept ones when
-        :func:`simulate_batch` was given `keep` (possibly none: shape
-        ``(N, 0, n_t)``).
-    outputs : Mapping of str to ndarray, shape (N, n_t)
-        The loop's outputs by name, as :func:`closed_loop` names them: for the
-        paper's plant and the SMC ``psi`` [rad], ``r`` [rad/s], ``v`` [m/s],
-        ``tau`` [N·m], ``s`` [rad/s], ``e1`` [rad].
-    state_labels : tuple of str
-        Names of the states along axis 1 of `states`: the blocks' own names
-        (``'v'``, ``'r'``, ``'psi'``, ``'z'``), prefixed with the block's
-        name (``'auv_v'``) only where two blocks share one.
-    controller : str
-        ``'smc'``, ``'ismc'``, or the name of the controller block.
-    nfev : int
-        Right-hand-side evaluations: with the numpy engine, summed over the
-        solves of the chunks (each covers the runs of its chunk); with the
-        compiled engine, the most any one run needed.
-    engine : {'numpy', 'compiled'}, optional
-        The engine that integrated the batch (default ``'numpy'``).
-    dropped : tuple of str, optional
-        The loop's outputs that `simulate_batch` did not keep (its `keep`
-        argument); reading one raises AttributeError saying so. Default ().
-
-    Attributes
-    ----------
-    n_runs : int
-        Number of runs ``N``.
-    output_labels : tuple of str
-        Names of the outputs.
-
-    Examples
-    --------
-    >>> from auv_control import simulate_batch
-    >>> res = simulate_batch([0.0, 1.0], x0=[[0, 0, 1.0], [0, 0, -1.0]])
-    >>> res.n_runs, res.states.shape, res.psi.shape
-    (2, (2, 3, 2), (2, 2))
-    >>> res.output_labels
-    ('psi', 'r', 'v', 'tau', 's', 'e1')
-
-    Keeping only some outputs:
-
-    >>> res = simulate_batch([0.0, 1.0], x0=[[0, 0, 1.0], [0, 0, -1.0]], keep=("psi", "tau"))
-    >>> res.output_labels, res.states.shape, res.dropped
-    (('psi', 'tau'), (2, 0, 2), ('r', 'v', 's', 'e1'))
-    """
-
-    time: np.ndarray
-    states: np.ndarray
-    outputs: Mapping
-    state_labels: tuple
-    controller: str
-    nfev: int
-    engine: str = "numpy"
-    dropped: tuple = ()
-
-    def __getattr__(self, name):
-        outputs = self.__dict__.get("outputs")
-        if outputs is not None and name in outputs:
-            return outputs[name]
-        if name in self.__dict__.get("dropped", ()):
-            raise AttributeError(
-                f"the output {name!r} was not kept: simulate_batch kept "
-                f"{', '.join(map(repr, outputs)) or 'no output'} (its keep argument)"
-            )
-        raise AttributeError(f"BatchResult has no attribute or output {name!r}")
-
-    @property
-    def n_runs(self):
-        """Number of runs ``N`` in the batch."""
-        return self.states.shape[0]
-
-    @property
-    def output_labels(self):
-        """Names of the outputs, in the loop's order."""
-        return tuple(self.outputs)
-
-    def to_response(self, runs=None):
-        """The batch as a python-control ``TimeResponseData``, one trace per run.
-
-        Parameters
-        ----------
-        runs : int or sequence of int, optional
-            Which runs (default all).
-
-        Returns
-        -------
-        control.TimeResponseData
-            Outputs and states of shape ``(n, n_runs, n_t)`` with their names;
-            ``.plot()`` draws them and ``.to_pandas()`` makes a table (with
-            pandas installed), as for any python-control response.
-
-        Raises
-        ------
-        TypeError
-            If `runs` is not an int or a sequence of int.
-        IndexError
-            If a run index is out of range.
-
-        Examples
-        --------
-        >>> from auv_control import simulate_batch
-        >>> res = simulate_batch([0.0, 0.5, 1.0], x0=[[0, 0, 1.0], [0, 0, -1.0]])
-        >>> resp = res.to_response()
-        >>> resp.outputs.shape, resp.output_labels[:3], resp.ntraces
-        ((6, 2, 3), ['psi', 'r', 'v'], 2)
-        """
-        if runs is None:
-            index = np.arange(self.n_runs)
-        else:
-            index = np.atleast_1d(np.asarray(runs))
-            if index.dtype.kind not in "iu" or index.ndim != 1:
-                raise TypeError(f"runs must be an int or a sequence of int, got {runs!r}")
-            if np.any((index < -self.n_runs) | (index >= self.n_runs)):
-                raise IndexError(f"runs {runs!r} out of range for {self.n_runs} runs")
-        outputs = np.stack([self.outputs[k][index] for k in self.outputs])
-        return ct.TimeResponseData(
-            self.time, outputs, self.states[index].transpose(1, 0, 2),
-            output_labels=list(self.outputs), state_labels=list(self.state_labels),
-            trace_labels=[f"run {i}" for i in index], multi_trace=True, issiso=False,
-            title=f"Batch of {len(index)} run(s), {self.controller}",
-        )
-
-
-def _gain_value(controller, name, value):
-    if value is not None and not isinstance(controller, str):
-        raise ValueError(
-            f"{name} is an option of the named controllers 'smc' and 'ismc'; a controller "
-            "block brings its own: give its parameters in params"
-        )
+#: The gains of the named controllers, the signs their values must have
+#: (checked run by run, as ``smc_controller`` checks one).
+GAIN_SIGNS = {"a1": {"positive": True}, "a2": {"nonnegative": True},
+              "beta": {"positive": True}, "eps": {"positive": True}}
 
 
 def _blocks(value, argument):
@@ -213,17 +74,12 @@ def _blocks(value, argument):
             for parts in [as_parts(value, argument)] for i, system in enumerate(parts)]
 
 
-def batch_parts(plant=None, controller="smc", actuator=None, *, model=None,
-                law="corrected", boundary="sat", wrap=False):
+def batch_parts(plant=None, controller="smc", actuator=None, *, model=None):
     """The blocks ``[plant, actuators, controllers]`` of :func:`batch_loop` (guidance first)."""
     model = check_parameters("model", model)
     if isinstance(controller, str):
         check_choice("controller", controller, CONTROLLERS)
-        check_choice("law", law, ISMC_LAWS if controller == "ismc" else SMC_LAWS)
-        check_choice("boundary", boundary, tuple(BOUNDARY_LAYERS))
-        if not isinstance(wrap, bool):
-            raise TypeError(f"wrap must be True or False, got {wrap!r}")
-        controller = CONTROLLERS[controller](model, law=law, boundary=boundary, wrap=wrap)
+        controller = CONTROLLERS[controller](model)
     return [
         block_of(steering_plant(model) if plant is None else plant, "plant"),
         _blocks(actuator, "actuator"),
@@ -231,23 +87,22 @@ def batch_parts(plant=None, controller="smc", actuator=None, *, model=None,
     ]
 
 
-def batch_loop(plant=None, controller="smc", actuator=None, *, model=None,
-               law="corrected", boundary="sat", wrap=False):
+def batch_loop(plant=None, controller="smc", actuator=None, *, model=None):
     """The closed loop of the batch engine, as a composed :class:`Block`.
 
     `plant`, `controller` and `actuator` are Blocks or systems built from
     them (`controller` and `actuator` also sequences of them, as
     :func:`closed_loop` takes them); ``None`` for the plant is
     :func:`steering_plant` on `model`, a name for the controller is the SMC
-    or ISMC on `model` with the given law. Returns ``(loop,
-    controller_name, command)``: the loop's states keep the blocks' own
-    names (``v, r, psi, z``) where these are unique; `command` is the loop
-    output that drives the plant's first driven input (``'tau'`` for the
-    paper's loop), the controller's name that of the last controller.
+    or ISMC on `model` with its default law (its gains are the block's
+    parameters). Returns ``(loop, controller_name, command)``: the loop's
+    states keep the blocks' own names (``v, r, psi, z``) where these are
+    unique; `command` is the loop output that drives the plant's first
+    driven input (``'tau'`` for the paper's loop), the controller's name
+    that of the last controller.
     """
     name = controller if isinstance(controller, str) else None
-    plant, actuators, controllers = batch_parts(plant, controller, actuator, model=model,
-                                                law=law, boundary=boundary, wrap=wrap)
+    plant, actuators, controllers = batch_parts(plant, controller, actuator, model=model)
     structure = loop_structure(plant, controllers, actuators)
     blocks = structure.systems
     # States by the blocks' own names where they are unique ('v', 'r', 'psi', 'z').
@@ -264,8 +119,6 @@ def batch_loop(plant=None, controller="smc", actuator=None, *, model=None,
 def simulate_batch(
     T, params=None, *, controller="smc", plant=None, actuator=None, model=None, x0=None,
     psi_d=None, d=None, d_amplitude=0.0, d_frequency=1.0, inputs=None,
-    a1=None, a2=None, beta=None, eps=None,
-    law=None, boundary=None, wrap=None,
     method="RK45", rtol=DEFAULT_SOLVER["rtol"], atol=DEFAULT_SOLVER["atol"],
     tolerance="per-run", max_step=None, limit=DIVERGENCE_LIMIT, period=None, delay=0,
     engine="auto", keep=None, chunk=None,
@@ -273,13 +126,16 @@ def simulate_batch(
     r"""Simulate N closed heading loops, vectorised: one ODE solve per chunk of runs.
 
     Run ``i`` is the loop ``closed_loop(plant, controller, actuator=actuator)``
-    with parameters ``P_i`` (plant coefficients and gains), reference
+    with parameters ``P_i`` (plant coefficients, the controller's gains: any
+    parameter of the loop's blocks), reference
     ``psi_d[i]``, disturbance ``d_i(t) = d[i] + d_amplitude[i] cos(d_frequency[i] t)``
     and any loop input given in `inputs` (constant or varying in time); every
     loop input not given is 0. Every per-run argument is a number (the same
     for all runs) or an array of shape ``(N,)``; ``N`` is their common length
     (1 if all are numbers). By default the loop is the paper's:
-    :func:`steering_plant` and the SMC or ISMC built on the nominal `model`.
+    :func:`steering_plant` and the SMC or ISMC built on the nominal `model`
+    (with its default law; another law, boundary layer or heading wrap is a
+    controller block: ``controller=smc_controller(model, law="printed")``).
 
     Parameters
     ----------
@@ -290,12 +146,18 @@ def simulate_batch(
         For the default plant, the plants' coefficients: one set for all runs,
         one per run, or a dict by field name of numbers or arrays of shape
         ``(N,)`` (fields it lacks keep the value of `model`). Default:
-        `model`. With a `plant` or `controller` block of your own: a dict of
-        any of the loop's parameters (numbers or arrays of shape ``(N,)``).
+        `model`. As a dict it may also hold any other parameter of the loop's
+        blocks, each a number or an array of shape ``(N,)``: the gains of the
+        named controllers (``'a1'`` [1/s], > 0, default 1; ``'beta'``
+        [rad/s²], > 0, default 20; ``'eps'`` [rad/s], > 0, default 0.5; for
+        the ISMC ``'a2'`` [1/s²], >= 0, default 0.25), or those of a
+        controller block of your own. With a `plant` block: a dict of the
+        loop's parameters.
     controller : {'smc', 'ismc'} or Block, optional
-        The SMC (9)-(14) or the ISMC (21)-(22) (default ``'smc'``), or any
-        controller block (a :class:`Block`, or a system built from one) that
-        :func:`closed_loop` accepts.
+        The SMC (9)-(14) or the ISMC (21)-(22) with the corrected law
+        (default ``'smc'``), or any controller block (a :class:`Block`, or a
+        system built from one, such as :func:`smc_controller` with another
+        `law`, `boundary` or `wrap`) that :func:`closed_loop` accepts.
     plant : Block, optional
         The plant (a :class:`Block` or a system built from one, such as
         :func:`steering_plant` returns); default the paper's plant on `model`.
@@ -333,24 +195,6 @@ def simulate_batch(
         or an array of shape ``(N,)``, sampled at `T` (see Notes). An array of
         ``n_t`` values is over time; when ``N = n_t`` too, give ``(N, n_t)``.
         `psi_d` and `d` may be given here or as their arguments, not both.
-    a1 : float or array_like, optional
-        Sliding-surface slope [1/s], > 0 (default 1), for a named controller.
-    a2 : float or array_like, optional
-        ISMC integral gain [1/s²], >= 0 (default 0.25 for the ISMC, as
-        :func:`ismc_controller`); not accepted for the SMC.
-    beta : float or array_like, optional
-        Switching gain [rad/s²], > 0 (default 20), for a named controller.
-    eps : float or array_like, optional
-        Boundary-layer width [rad/s], > 0 (default 0.5), for a named controller.
-    law : str, optional
-        Variant of the law of a named controller, as for
-        :func:`smc_controller` / :func:`ismc_controller` (default
-        ``'corrected'``).
-    boundary : {'sat', 'tanh'}, optional
-        Boundary-layer function of a named controller (default ``'sat'``).
-    wrap : bool, optional
-        Wrap the heading error of a named controller to ``(-pi, pi]``
-        (default False).
     method : {'RK45', 'DOP853', 'RK23'}, optional
         Explicit ``solve_ivp`` method (default ``'RK45'``, as :func:`simulate`).
     rtol, atol : float, optional
@@ -417,12 +261,11 @@ def simulate_batch(
         callable `psi_d`, a controller or plant that is not a block).
     ValueError
         If a value is out of range or not finite (the message names the
-        argument, and the run for arrays), per-run arguments disagree on
-        ``N``, a choice or a name in `keep` or `inputs` is unknown (the
-        message lists the loop's inputs), `a2` is given for the SMC, a named
-        controller's option is given with a controller block, an input is
-        given twice, or a nonzero `psi_d`, `d` or `d_amplitude` is given for
-        a loop without that input.
+        argument, and the run for arrays: ``params['a1'][1]``), per-run
+        arguments disagree on ``N``, a choice or a name in `params`, `keep`
+        or `inputs` is unknown (the message lists the accepted ones: ``'a2'``
+        is no parameter of the SMC), an input is given twice, or a nonzero
+        `psi_d`, `d` or `d_amplitude` is given for a loop without that input.
     SimulationError
         If the integration fails, or a run's state or output becomes
         non-finite or passes `limit` (the loop diverged); it carries the time
@@ -509,7 +352,7 @@ def simulate_batch(
     a callable sampled at ``T``; with ``r_d = 0`` (its rate not fed forward)
     the error settles to ``-0.1 (1/a1 + eps/beta)`` rad:
 
-    >>> res = simulate_batch(np.linspace(0, 20, 201), a1=np.array([1.0, 2.0]),
+    >>> res = simulate_batch(np.linspace(0, 20, 201), {"a1": np.array([1.0, 2.0])},
     ...                      inputs={"psi_d": lambda t: 0.1 * t})
     >>> res.e1[:, -1].round(4)
     array([-0.1025, -0.0525])
@@ -524,9 +367,6 @@ def simulate_batch(
     """
     times = _time_vector(T)
     named = isinstance(controller, str)
-    for key, value in (("a1", a1), ("a2", a2), ("beta", beta), ("eps", eps), ("law", law),
-                       ("boundary", boundary), ("wrap", wrap)):
-        _gain_value(controller, key, value)
     check_choice("tolerance", tolerance, TOLERANCES)
     check_choice("engine", engine, ENGINES)
     check_choice("method", method, METHODS)
@@ -539,24 +379,10 @@ def simulate_batch(
         raise ValueError(f"max_step must be > 0 s, got {max_step!r}")
     limit = check_real("limit", limit, positive=True)
     model = check_parameters("model", model)
-    ismc = controller == "ismc"
-    if a2 is not None and not ismc:
-        raise ValueError(
-            "a2 is the ISMC's integral gain; the SMC has none (use controller='ismc')"
-        )
-    options = {"law": law or "corrected", "boundary": boundary or "sat",
-               "wrap": False if wrap is None else wrap}
-    loop, name, _ = batch_loop(plant, controller, actuator, model=model, **options)
+    loop, name, _ = batch_loop(plant, controller, actuator, model=model)
 
-    gains = ("a1", "a2", "beta", "eps") if named else ()
     if isinstance(params, Mapping):
         check_names("params", params, tuple(loop.params))
-        given = [k for k in params if k in gains]
-        if given:
-            raise ValueError(
-                f"params has the gain(s) {', '.join(map(repr, given))} of the named controller; "
-                "give them as the arguments of the same name"
-            )
         fields = SteeringParameters.fields() if plant is None else ()
         extra = {k: v for k, v in params.items() if k not in fields}
         base = {k: v for k, v in params.items() if k in fields}
@@ -568,15 +394,8 @@ def simulate_batch(
     else:
         extra, base = {}, params
     values = {} if plant is not None else steering_coefficients("params", base, model)
-    values |= {k: per_run(f"params[{k!r}]", v) for k, v in extra.items()}
-    if named:
-        values |= {
-            "a1": per_run("a1", 1.0 if a1 is None else a1, positive=True),
-            "beta": per_run("beta", 20.0 if beta is None else beta, positive=True),
-            "eps": per_run("eps", 0.5 if eps is None else eps, positive=True),
-        }
-        if ismc:
-            values["a2"] = per_run("a2", 0.25 if a2 is None else a2, nonnegative=True)
+    signs = GAIN_SIGNS if named else {}
+    values |= {k: per_run(f"params[{k!r}]", v, **signs.get(k, {})) for k, v in extra.items()}
 
     signals, sized = given_inputs(loop.inputs, times, inputs, psi_d, d)
     sized = {f"params[{k!r}]": v for k, v in values.items()} | sized
@@ -600,31 +419,19 @@ def simulate_batch(
             raise ValueError("engine='compiled' cannot run a sampled controller (period); "
                              "use engine='numpy' or 'auto'")
         plant_block, actuators, controllers = batch_parts(plant, controller, actuator,
-                                                          model=model, **options)
+                                                          model=model)
         sampled = ((plant_block, actuators or None, controllers), name, period, delay)
     else:
         kernel = batch_kernel(engine, loop, method, tolerance, callable(d), n_runs)
 
-    # Chunks of at most `chunk` runs, as even as can be; each is one solve.
-    bounds = np.linspace(0, n_runs, -(-n_runs // chunk) + 1).round().astype(int)
-    chunked = bounds.size > 2
-    result = {"outputs": None, "states": None, "nfev": 0}
-    for first, stop in zip(bounds[:-1], bounds[1:], strict=True):
-        runs = slice(int(first), int(stop))
-        states, outputs, nfev = _solve_chunk(
-            loop, times, state0[:, runs], {k: rows_of(v, runs) for k, v in values.items()},
-            signals.rows(runs), solver, tolerance == "per-run", limit,
-            int(first) if chunked else None, sampled, kernel)
-        _assemble(result, runs, n_runs, states, outputs, kept_outputs, kept_states, labels,
-                  whole=not chunked)
-        # numpy: the solves' evaluations add up; compiled: the most any run needed.
-        result["nfev"] = max(result["nfev"], nfev) if kernel else result["nfev"] + nfev
+    states, outputs, nfev = solve_chunks(
+        loop, times, state0, values, signals, solver, tolerance == "per-run", limit, chunk,
+        (kept_outputs, kept_states), sampled, kernel)
     state_labels = labels if kept_states is None else kept_states
-    dropped = tuple(k for k in loop.outputs if k not in result["outputs"])
-    return BatchResult(time=times, states=result["states"], outputs=result["outputs"],
-                       state_labels=tuple(state_labels), controller=name,
-                       nfev=int(result["nfev"]), engine="compiled" if kernel else "numpy",
-                       dropped=dropped)
+    dropped = tuple(k for k in loop.outputs if k not in outputs)
+    return BatchResult(time=times, states=states, outputs=outputs,
+                       state_labels=tuple(state_labels), controller=name, nfev=nfev,
+                       engine="compiled" if kernel else "numpy", dropped=dropped)
 
 
 def _kept(keep, loop):
@@ -651,51 +458,6 @@ def _chunk_size(chunk, n_runs, n_t):
     return min(check_count("chunk", chunk), n_runs)
 
 
-def _solve_chunk(loop, times, state0, values, signals, solver, per_run_tolerance, limit, first,
-                 sampled, kernel):
-    """States (n, nx, n_t), outputs and RHS evaluations of the runs of one solve.
-
-    `values` are the runs' parameters, `signals` their :class:`BatchInputs`;
-    `first` is the index in the batch of the chunk's first run (None for a
-    batch in one solve), so that errors name the run by its index in the batch.
-    """
-    n_runs = state0.shape[1]
-    inputs = signals.function()
-    if sampled is not None:
-        from .sampled_batch import sampled_batch
-
-        parts, name, period, delay = sampled
-        res = sampled_batch(*parts, loop, name, times, period, delay, inputs, values, state0,
-                            solver, per_run_tolerance, limit, first=first)
-        return res.states, dict(res.outputs), res.nfev
-    offset = first or 0
-    if kernel is not None:
-        states, outputs, nfev = _run_compiled(
-            kernel, loop, times, state0, values, signals, n_runs, solver["rtol"],
-            solver["atol"], solver["max_step"], limit, offset)
-    else:
-        states, outputs, nfev = _run_numpy(
-            loop, times, state0, values, signals, inputs, n_runs, solver["method"],
-            solver["rtol"], solver["atol"], solver["max_step"], per_run_tolerance, offset)
-        bad = beyond_limit(states, limit).any(axis=1)  # the kernel checks its own
-        for value in outputs.values():
-            bad |= beyond_limit(value, limit)
-        if np.any(bad):
-            run, k = np.unravel_index(int(np.argmax(bad.ravel())), bad.shape)
-            _diverged(run, times, max(k - 1, 0), loop.states, states, limit, offset)
-    return states, outputs, nfev
-
-
-def _diverged(run, times, good, labels, states, limit, offset=0):
-    """Raise the error of run `run` of a chunk whose first run is `offset` in the batch."""
-    raise SimulationError(
-        f"batched simulation: run {offset + run} diverged (a state or output is non-finite or "
-        f"beyond {limit:g})",
-        times[good], dict(zip(labels, states[run, :, good].tolist(), strict=True)),
-        hint="the loop diverged; check params and gains",
-    )
-
-
 def batch_kernel(engine, loop, method, tolerance, callable_d, n_runs):
     """The compiled loop for `engine`, or None for the numpy engine."""
     if engine == "numpy" or (engine == "auto" and n_runs < AUTO_COMPILED_RUNS):
@@ -719,139 +481,3 @@ def batch_kernel(engine, loop, method, tolerance, callable_d, n_runs):
         raise ValueError(f"engine='compiled' cannot run this batch: {'; '.join(reasons)}; "
                          "use engine='numpy' or 'auto'")
     return None
-
-
-def _run_compiled(kernel, loop, times, state0, values, signals, n_runs, rtol, atol, max_step,
-                  limit, offset=0):
-    """States (N, nx, n_t), outputs by name (N, n_t) and nfev from the compiled kernel.
-
-    After the runs, the loop's range check (its ``check``, if any) is called at
-    each output time before the first run stopped (the numpy engine calls it in
-    the right-hand side), so that a range error comes before a failure.
-    """
-    column = lambda v: np.broadcast_to(np.asarray(v, dtype=float), (n_runs,))  # noqa: E731
-    p = {**loop.params, **values}
-    params = np.stack([column(p[k]) for k in kernel.traced.params], axis=1)
-    constants, table = signals.kernel_arrays()
-    states, ys, nfev, status, stop = kernel.run(
-        times, state0.T, params, constants, table=table, rtol=rtol, atol=atol,
-        max_step=max_step, limit=limit)
-    check = getattr(loop, "check", None)
-    if check is not None:
-        ended = stop[status != FINISHED]
-        reached = int(np.searchsorted(times, ended.min(), side="left")) if ended.size else None
-        u = [np.broadcast_to(value, (n_runs, times.size)) for value in signals.grid()]
-        for j in range(times.size)[:reached]:
-            try:
-                check(times[j], states[:, :, j].T, [value[:, j] for value in u], p)
-            except ModelRangeError as err:
-                raise _left_range(err, times[j]) from err
-    failed = np.flatnonzero(status == TOO_SMALL_STEP)
-    if failed.size:
-        run = int(failed[0])
-        good = max(int(np.searchsorted(times, stop[run], side="right")) - 1, 0)
-        raise SimulationError(
-            f"batched integration failed (required step size is less than spacing between "
-            f"numbers); run {offset + run} is the first that failed",
-            float(stop[run]), dict(zip(loop.states, states[run, :, good].tolist(), strict=True)),
-            hint="a perturbation or gains that make a loop diverge can cause this; "
-            "check params and gains",
-        )
-    diverged = np.flatnonzero(status == DIVERGED)
-    if diverged.size:  # the kernel checked every state and output at the output times
-        run = int(diverged[0])
-        first_bad = int(np.searchsorted(times, stop[run], side="left"))
-        _diverged(run, times, max(first_bad - 1, 0), loop.states, states, limit, offset)
-    outputs = {name: ys[:, j] for j, name in enumerate(loop.outputs)}
-    return states, outputs, int(nfev.max(initial=0))
-
-
-def _run_numpy(loop, times, state0, values, signals, inputs, n_runs, method, rtol, atol,
-               max_step, per_run_tolerance, offset=0):
-    """States (N, nx, n_t), outputs by name (N, n_t) and nfev from one solve_ivp."""
-    labels = loop.states
-    rhs = batch_derivatives(loop, n_runs, inputs, values)
-    scale = np.sqrt(n_runs) if per_run_tolerance else 1.0
-    try:
-        with np.errstate(over="ignore", invalid="ignore"):
-            sol = solve_ivp(
-                rhs, (times[0], times[-1]), state0.ravel(), method=method, t_eval=times,
-                rtol=rtol / scale, atol=atol / scale, max_step=max_step,
-            )
-    except ModelRangeError as err:  # a block's equations left their range
-        raise _left_range(err, times[0]) from err
-    nx = len(labels)
-    if sol.status != 0 or sol.y.shape[1] != times.size:
-        last = sol.y[:, -1].reshape(nx, n_runs) if sol.y.size else state0
-        run = int(np.argmax(np.nan_to_num(np.abs(last), nan=np.inf).max(axis=0)))
-        raise SimulationError(
-            f"batched integration failed ({sol.message}); run {offset + run} has the largest "
-            "state",
-            sol.t[-1] if sol.t.size else times[0],
-            dict(zip(labels, last[:, run].tolist(), strict=True)),
-            hint="a perturbation or gains that make a loop diverge can cause this; "
-            "check params and gains",
-        )
-    states = sol.y.reshape(nx, n_runs, times.size).transpose(1, 0, 2)
-    with np.errstate(over="ignore", invalid="ignore"):
-        outputs = _outputs(loop, times, states, values, signals.grid())
-    return states, outputs, int(sol.nfev)
-
-
-def _left_range(err, time):
-    """The SimulationError of a ModelRangeError `err`, at `time` if it has none."""
-    return SimulationError(f"batched simulation: {err.reason}: a run left the model's range",
-                           time if err.time is None else err.time, err.state)
-
-
-def _row_of(value, states):
-    """The index of the state whose row of `states` `value` is (a view), or None."""
-    for j in range(states.shape[1]):
-        row = states[:, j]
-        if (value.__array_interface__["data"][0] == row.__array_interface__["data"][0]
-                and value.strides == row.strides and value.shape == row.shape):
-            return j
-    return None
-
-
-def _assemble(result, runs, n_runs, states, outputs, kept_outputs, kept_states, labels, whole):
-    """Put what is kept of one chunk's `states` and `outputs` into `result`."""
-    if whole:  # one solve: its arrays are the result (kept ones copied, the rest freed)
-        if kept_outputs is None:
-            result["states"], result["outputs"] = states, outputs
-        else:
-            result["states"] = states[:, [labels.index(k) for k in kept_states]]
-            result["outputs"] = {k: np.array(outputs[k]) for k in kept_outputs}
-        return
-    rows = list(range(len(labels))) if kept_states is None else [
-        labels.index(k) for k in kept_states]
-    names = tuple(outputs) if kept_outputs is None else kept_outputs
-    if result["outputs"] is None:  # the first chunk: allocate the whole batch
-        n_t = states.shape[2]
-        result["states"] = np.empty((n_runs, len(rows), n_t))
-        result["outputs"] = {}
-        for k in names:
-            j = _row_of(outputs[k], states) if kept_outputs is None else None
-            # As in one solve, an output that is a state's row is a view of `states`.
-            result["outputs"][k] = (result["states"][:, j] if j is not None
-                                    else np.empty((n_runs, n_t), dtype=outputs[k].dtype))
-    result["states"][runs] = states[:, rows]
-    for k in names:
-        target = result["outputs"][k]
-        if kept_outputs is not None or _row_of(target, result["states"]) is None:
-            target[runs] = outputs[k]
-
-
-def _outputs(loop, times, states, values, u):
-    """The loop's outputs on the whole grid at once, shape (N, n_t) each; `u` its inputs there."""
-    n_runs, nx, n_t = states.shape
-    shape = (n_runs, n_t)
-    column = lambda v: v[:, None] if np.ndim(v) == 1 else v  # noqa: E731
-    p = {**loop.params, **{k: column(v) for k, v in values.items()}}
-    x = states.transpose(1, 0, 2)
-    y = loop.output(times, x, u, p)
-    # A full-shaped output is kept as it is (a state's row is a view of `states`,
-    # as before the protocol); numbers and per-run columns are broadcast.
-    return {name: value if isinstance(value, np.ndarray) and value.shape == shape
-            else np.broadcast_to(value, shape).copy()
-            for name, value in zip(loop.outputs, y, strict=True)}

@@ -1,6 +1,8 @@
-"""Batched sampled loops: ``N`` hybrid loops over blocks, one solve per sample interval."""
+"""Batched sampled loops: ``N`` hybrid loops over blocks, one solve per sample interval.
 
-import dataclasses
+The result is a :class:`SampledBatchResult`, the :class:`BatchResult` of
+:func:`simulate_batch` with the samples (``_batch_result.py``).
+"""
 
 import control as ct
 import numpy as np
@@ -8,6 +10,7 @@ import numpy as np
 from .._validation import check_names, check_real
 from ..blocks.loop_rule import as_parts
 from ..blocks.protocol import block_of
+from ._batch_result import BatchResult, SampledBatchResult
 from .hybrid import _arguments, _delays, _held, _hybrid, _in_force, _sides, _solver
 from .response import (
     DIVERGENCE_LIMIT,
@@ -19,99 +22,6 @@ from .response import (
 from .sampled import _check_delay, _check_period, _SampledLaw
 
 __all__ = ["simulate_sampled_batch", "SampledBatchResult"]
-
-
-@dataclasses.dataclass(frozen=True, eq=False)
-class SampledBatchResult:
-    """Time responses of a batch of sampled loops, from :func:`simulate_sampled_batch`.
-
-    Parameters
-    ----------
-    time : ndarray, shape (n_t,)
-        Output times [s].
-    states : ndarray, shape (N, nx, n_t)
-        The plant's and the actuators' states of each run, on `time`.
-    state_labels : tuple of str
-        Their names, ``'<block>_<state>'``.
-    outputs : ndarray, shape (N, ny, n_t)
-        The loop's outputs, on `time`, in the order and with the names of
-        :func:`closed_loop` and :func:`simulate_sampled`: the plant's last
-        first, the actuators', then the controllers' held outputs.
-    output_labels : tuple of str
-        Their names.
-    sample_time : ndarray, shape (n_k,)
-        The sample instants [s].
-    commands : ndarray, shape (N, n_c, n_k)
-        The controllers' outputs at the samples (held until the next one).
-    command_labels : tuple of str
-        Their names, the controllers' own (as ``samples.output_labels`` of
-        :func:`simulate_sampled`).
-    period : float
-        Sampling period [s].
-    delay : int
-        Computation delay [samples] (its whole samples).
-    delay_time : float
-        Computation delay [s]: from a sample to the plant side.
-
-    Attributes
-    ----------
-    n_runs : int
-        Number of runs ``N``.
-
-    Examples
-    --------
-    >>> from auv_control import simulate_sampled_batch, smc_controller, steering_plant
-    >>> res = simulate_sampled_batch(steering_plant(), smc_controller(), 1.0, period=0.05,
-    ...                              x0=[[0, 0, 1.0], [0, 0, -1.0]])
-    >>> res.n_runs, res.states.shape, res.commands.shape
-    (2, (2, 3, 101), (2, 3, 21))
-    >>> res.output("psi").shape, res.output_labels
-    ((2, 101), ('psi', 'r', 'v', 'tau', 's', 'e1'))
-    """
-
-    time: np.ndarray
-    states: np.ndarray
-    state_labels: tuple
-    outputs: np.ndarray
-    output_labels: tuple
-    sample_time: np.ndarray
-    commands: np.ndarray
-    command_labels: tuple
-    period: float
-    delay: int
-    delay_time: float
-
-    @property
-    def n_runs(self):
-        """Number of runs ``N`` in the batch."""
-        return self.states.shape[0]
-
-    def output(self, name):
-        """One output of every run, shape ``(N, n_t)``.
-
-        Parameters
-        ----------
-        name : str
-            An output label.
-
-        Returns
-        -------
-        ndarray
-
-        Raises
-        ------
-        ValueError
-            If `name` is not an output.
-
-        Examples
-        --------
-        >>> from auv_control import simulate_sampled_batch, smc_controller, steering_plant
-        >>> res = simulate_sampled_batch(steering_plant(), smc_controller(), 0.1, period=0.05)
-        >>> res.output("tau").shape
-        (1, 11)
-        """
-        check_names("output name", [name], self.output_labels)
-        return self.outputs[:, self.output_labels.index(name)]
 
 
 def _runs(name, value):
@@ -186,6 +96,10 @@ def simulate_sampled_batch(
     Returns
     -------
     SampledBatchResult
+        A :class:`BatchResult` (``time``, ``states`` of the plant side, the
+        loop's ``outputs`` by name, ``res.psi``, ``to_response()``,
+        ``plot()``) with the samples: ``sample_time``, ``commands``,
+        ``command_labels``, ``period``, ``delay``, ``delay_time``.
 
     Raises
     ------
@@ -239,6 +153,7 @@ def simulate_sampled_batch(
         if not isinstance(law, _SampledLaw):
             block_of(system, argument)
     side, ctrl, wiring = _sides(plant, controller, actuator, period, delay)
+    controller_name = controllers[-1].name
 
     run_values = {}
     accepted = {**side.params, **ctrl.params}
@@ -275,16 +190,16 @@ def simulate_sampled_batch(
         value = given.get(name, 0.0)
         signals[name] = value if callable(value) else (lambda t, v=value: v)
     run_params = {**accepted, **run_values}
-    result, _, _ = _batch_run(side, ctrl, wiring, times, period, delay, signals, state0.T,
-                              run_params, _solver(solver_options), limit, n_runs,
-                              offset=offset)
+    result, _ = _batch_run(side, ctrl, wiring, controller_name, times, period, delay, signals,
+                           state0.T, run_params, _solver(solver_options), limit, n_runs,
+                           offset=offset)
     return result
 
 
-def _batch_run(side, ctrl, wiring, times, period, delay, signals, state0, run_params, options,
-               limit, n_runs, per_run=True, first=None, offset=0.0):
+def _batch_run(side, ctrl, wiring, controller_name, times, period, delay, signals, state0,
+               run_params, options, limit, n_runs, per_run=True, first=None, offset=0.0):
     """The batched hybrid loop from checked arguments (`state0` of shape (nx, N)):
-    the result, the controller's states on `times` and the RHS evaluations."""
+    the result (of the controller `controller_name`) and the controller's states on `times`."""
     nxp = len(side.states)
     states, held, cstates, _, samples, nfev = _hybrid(
         side, ctrl, wiring, times, period, signals, state0[:nxp], state0[nxp:], run_params,
@@ -312,15 +227,15 @@ def _batch_run(side, ctrl, wiring, times, period, delay, signals, state0, run_pa
             dict(zip(side.names, state0[:nxp, run].tolist(), strict=True)),
             hint="the loop diverged; check period, params and gains",
         )
-    outputs = np.array([y[i] if plant else commands[i] for plant, i in wiring.outputs])
+    outputs = {label: y[i] if plant else commands[i]
+               for label, (plant, i) in zip(wiring.labels, wiring.outputs, strict=True)}
     result = SampledBatchResult(
-        time=times, states=states.transpose(1, 0, 2), state_labels=side.names,
-        outputs=outputs.transpose(1, 0, 2), output_labels=wiring.labels,
-        sample_time=samples, commands=held.transpose(1, 0, 2),
-        command_labels=tuple(ctrl.outputs), period=period, delay=delay,
-        delay_time=delay * period + offset,
+        time=times, states=states.transpose(1, 0, 2), outputs=outputs,
+        state_labels=side.names, controller=controller_name, nfev=nfev, sample_time=samples,
+        commands=held.transpose(1, 0, 2), command_labels=tuple(ctrl.outputs), period=period,
+        delay=delay, delay_time=delay * period + offset,
     )
-    return result, cstates[:, :, _in_force(samples, times)].transpose(1, 0, 2), nfev
+    return result, cstates[:, :, _in_force(samples, times)].transpose(1, 0, 2)
 
 
 def sampled_batch(
@@ -338,8 +253,6 @@ def sampled_batch(
     with the loop's outputs (the commands held) and states (the controller's
     held between samples).
     """
-    from .batch import BatchResult  # batch.py imports this module where it needs it
-
     period = _check_period(period)
     delay = _check_delay(delay)
     side, ctrl, wiring = _sides(plant, controller, actuator, period, delay)
@@ -347,12 +260,12 @@ def sampled_batch(
     signals = {u: (lambda t, k=k: inputs(t)[k]) for u, k in slots.items()}
     n_runs = state0.shape[1]
     buffer = np.zeros((len(ctrl.states) - (state0.shape[0] - len(side.states)), n_runs))
-    result, cstates, nfev = _batch_run(
-        side, ctrl, wiring, times, period, delay, signals, np.vstack([state0, buffer]),
+    result, cstates = _batch_run(
+        side, ctrl, wiring, name, times, period, delay, signals, np.vstack([state0, buffer]),
         {**loop.params, **values}, _solver(solver), limit, n_runs, per_run, first,
     )
     n_block = state0.shape[0] - len(side.states)  # the controller's own states
     states = np.concatenate([result.states, cstates[:, :n_block]], axis=1)
-    outputs = {u: result.outputs[:, result.output_labels.index(u)].copy() for u in loop.outputs}
+    outputs = {u: result.outputs[u] for u in loop.outputs}
     return BatchResult(time=times, states=states, outputs=outputs, state_labels=loop.states,
-                       controller=name, nfev=nfev)
+                       controller=name, nfev=result.nfev)

@@ -101,7 +101,7 @@ def _sample_factors(n, k, box, sampler, seed):
 
 
 def _setup(scenario, controller, duration, tail):
-    """The simulate_batch arguments of the study's scenario, its model and times."""
+    """The simulate_batch arguments of the study's scenario, its model, law, gains and times."""
     if scenario is None:
         setup = dict(DEFAULT_SETUP)
     elif isinstance(scenario, Mapping):
@@ -139,16 +139,16 @@ def _setup(scenario, controller, duration, tail):
         "model": setup["model"],
         "tail": tail,
         "dt": grid.dt,
+        "controller": controller,
+        "law": setup["law"],
+        "gains": gains,
         "kwargs": {
             "T": grid.times(),
-            "controller": controller,
             "x0": setup["x0"],
             "psi_d": setup["psi_d"],
             "d": setup["d"],
             "d_amplitude": setup["d_amplitude"],
             "d_frequency": setup["d_frequency"],
-            "law": setup["law"],
-            **gains,
         },
     }
 
@@ -179,21 +179,22 @@ def _scenario_setup(scenario):
     }
 
 
-def _simulate_runs(kwargs, coefficients, model, runs):
+def _simulate_runs(kwargs, coefficients, gains, model, runs):
     """Simulate `runs` (indices into `coefficients`), halving around failures.
 
-    Returns the pairs ``(indices, BatchResult)`` of the runs that integrated
-    and the indices of those that failed on their own (diverged).
+    `gains` are the controller's parameters of every run. Returns the pairs
+    ``(indices, BatchResult)`` of the runs that integrated and the indices of
+    those that failed on their own (diverged).
     """
-    part = {f: v[runs] for f, v in coefficients.items()}
+    part = {f: v[runs] for f, v in coefficients.items()} | gains
     try:
         return [(runs, simulate_batch(params=part, model=model, **kwargs))], []
     except SimulationError:
         if runs.size == 1:
             return [], [int(runs[0])]
     half = runs.size // 2
-    done_a, failed_a = _simulate_runs(kwargs, coefficients, model, runs[:half])
-    done_b, failed_b = _simulate_runs(kwargs, coefficients, model, runs[half:])
+    done_a, failed_a = _simulate_runs(kwargs, coefficients, gains, model, runs[:half])
+    done_b, failed_b = _simulate_runs(kwargs, coefficients, gains, model, runs[half:])
     return done_a + done_b, failed_a + failed_b
 
 
@@ -206,9 +207,9 @@ def _loop_signals(res, psi_d, command):
 
 def _run_chunk(task):
     """Simulate one chunk and reduce it to metrics and envelope data (picklable)."""
-    kwargs, coefficients, model, grid, keep, tail, command = task
+    kwargs, coefficients, gains, model, grid, keep, tail, command = task
     size = len(next(iter(coefficients.values())))
-    done, failed = _simulate_runs(kwargs, coefficients, model, np.arange(size))
+    done, failed = _simulate_runs(kwargs, coefficients, gains, model, np.arange(size))
     metrics = {key: np.full(size, np.nan) for key in METRIC_KEYS}
     final, initial = np.full(size, np.nan), np.full(size, np.nan)
     psi = np.full((size, grid.size), np.nan)
@@ -218,7 +219,7 @@ def _run_chunk(task):
         # A run past the divergence bound never gets here: simulate_batch
         # raises for it and _simulate_runs isolates it (counted, not averaged).
         e1, s, u = _loop_signals(res, kwargs["psi_d"], command)
-        values = metrics_from_arrays(res.time, e1, s, u, kwargs.get("eps", 1.0), tail=tail)
+        values = metrics_from_arrays(res.time, e1, s, u, gains.get("eps", 1.0), tail=tail)
         if "s" not in res.outputs:  # no sliding variable, no reaching time
             values["reaching_time"] = np.full(runs.size, np.nan)
         for key in METRIC_KEYS:
@@ -490,12 +491,11 @@ def monte_carlo(
         kwargs = {**kwargs, "period": period, "delay": delay}
     if model is None:
         model = SteeringParameters.paper() if setup["model"] is None else setup["model"]
-    if not named:  # a controller block brings its own gains and law
-        kwargs = {k: v for k, v in kwargs.items() if k not in ("a1", "a2", "beta", "eps", "law")}
-        kwargs["controller"] = controller
-    kwargs |= {"plant": plant, "actuator": actuator}
-    loop, _, command = batch_loop(plant, kwargs["controller"], actuator, model=model,
-                                  law=kwargs.get("law", "corrected"))
+    gains = setup["gains"] if named else {}  # a controller block brings its own
+    if named:  # the scenario's controller: its law on the nominal model, gains in params
+        controller = block_of(CONTROLLERS[setup["controller"]](model, law=setup["law"]))
+    kwargs |= {"controller": controller, "plant": plant, "actuator": actuator}
+    loop, _, command = batch_loop(plant, controller, actuator, model=model)
     # What the metrics need of each run; simulate_batch drops the rest as it goes.
     kwargs["keep"] = tuple(k for k in loop.outputs if k in ("psi", "e1", "s", command))
     kwargs["engine"] = _study_engine(engine, loop, n, period, kwargs)
@@ -512,7 +512,8 @@ def monte_carlo(
     index = nearest(times, np.linspace(times[0], times[-1], grid))
     bounds = chunk_bounds(n, chunk_size, CHUNK_SIZE)
     tasks = [
-        (kwargs, {f: v[a:b] for f, v in params.items()}, model, index, keep_psi, tail, command)
+        (kwargs, {f: v[a:b] for f, v in params.items()}, gains, model, index, keep_psi, tail,
+         command)
         for a, b in zip(bounds[:-1], bounds[1:], strict=True)
     ]
     chunks = collect(_run_chunk, tasks, n, progress, executor=executor, workers=workers)
@@ -552,7 +553,7 @@ def monte_carlo(
     }
     settings = {
         "n": n, "box": box, "sampler": sampler, "seed": seed,
-        "controller": kwargs["controller"] if named else controller.name,
+        "controller": setup["controller"] if named else controller.name,
         "scenario": setup["name"], "coefficients": list(coefficients),
         "duration": float(times[-1]), "dt": setup["dt"], "tail": tail, "threshold": threshold,
         "chunk_size": int(np.diff(bounds).max()), "psi_d": kwargs["psi_d"], "period": period,

@@ -106,7 +106,7 @@ def worst_box_corner(
     if np.any(sway_inertia(plant) <= 0) or np.any(yaw_inertia(plant) <= 0):
         raise ValueError(f"spread {spread!r} makes a corner's sway or yaw inertia non-positive")
 
-    loop, _, _ = batch_loop(controller=controller, model=model, law=law)
+    loop, _, _ = batch_loop(controller=CONTROLLERS[controller](model, law=law), model=model)
     values = {**loop.params, **plant, **gains}
     rest = [0.0] * len(loop.inputs)  # psi_d = 0, d = 0
 
