@@ -249,9 +249,9 @@ def test_protocol_rejections(build, error, match):
 @pytest.mark.parametrize(
     ("kwargs", "error", "match"),
     [
-        ({"controller": pid_block(), "beta": 10.0}, ValueError,
-         "beta is an option of the named controllers"),
-        ({"params": {"a1": 2.0}}, ValueError, "params has the gain\\(s\\) 'a1'"),
+        ({"controller": pid_block(), "beta": 10.0}, TypeError,
+         "unexpected keyword argument 'beta'"),
+        ({"params": {"a1": 0.0}}, ValueError, r"params\['a1'\] must be > 0"),
         ({"params": {"kp": 1.0}}, ValueError, "kp"),
         ({"controller": pid_block(), "plant": "auv"}, TypeError, "plant must be a Block"),
     ],

@@ -135,7 +135,8 @@ def test_the_batch_equals_single_runs_of_the_6dof_loop():
     for i, kp in enumerate(gains):
         one = simulate_sampled(PLANT, controllers, 1.0, period=0.05, actuator=FINS, x0=X0,
                                inputs=references, params={"heading_kp": float(kp)}, **TIGHT)
-        np.testing.assert_allclose(batch.outputs[i], one.outputs, rtol=0, atol=1e-7)
+        np.testing.assert_allclose(batch.to_response().outputs[:, i], one.outputs, rtol=0,
+                                   atol=1e-7)
         np.testing.assert_allclose(batch.commands[i], one.samples.outputs, rtol=0, atol=1e-7)
 
 
