@@ -11,7 +11,8 @@ from .._validation import check_names, check_real
 from ..blocks.loop_rule import as_parts
 from ..blocks.protocol import block_of
 from ._batch_result import BatchResult, SampledBatchResult
-from .hybrid import _arguments, _delays, _held, _hybrid, _in_force, _sides, _solver
+from ._hybrid_sides import _arguments, _delays, _sides
+from .hybrid import _held, _hybrid, _in_force, _solver
 from .response import (
     DIVERGENCE_LIMIT,
     SimulationError,
