@@ -237,15 +237,12 @@ class SampledBatchResult(BatchResult):
     delay_time : float
         Computation delay [s]: from a sample to the plant side.
 
-    Attributes
-    ----------
-    n_runs : int
-        Number of runs ``N``.
-    output_labels : tuple of str
-        Names of the outputs.
-
     Notes
     -----
+    The attributes and methods of :class:`BatchResult` (``n_runs``,
+    ``output_labels``, one attribute per output, ``to_response``, ``plot``)
+    hold as they are.
+
     A subclass, not optional fields of :class:`BatchResult`: a sampled batch
     always has its samples and a continuous one never has, so no field is
     None for one kind, and code that needs the samples asks for this type.
