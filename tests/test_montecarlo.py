@@ -621,3 +621,42 @@ def test_a_run_that_never_settles_has_not_converged_however_small_its_error():
         assert np.isfinite(mc.metrics["settling_time"]).tolist() == [expected] * 2
         assert mc.converged.tolist() == [expected] * 2
         assert mc.summary["fraction_converged"] == float(expected)
+
+
+def test_a_reference_over_time_is_each_runs_simulate():
+    # A heading reference that turns by 0.3 rad with a 2 s time constant: as a callable and
+    # as its values at the output times, both interpolated as simulate does. Each run's
+    # final error equals simulate's on that run's plant, and the figure draws the reference.
+    import matplotlib.pyplot as plt
+
+    def turn(t):
+        return 0.3 * (1.0 - np.exp(-t / 2.0))
+
+    mc = monte_carlo(3, seed=4, duration=10.0, scenario={"psi_d": turn}, engine="numpy")
+    times = np.asarray(mc.settings["reference_time"])
+    np.testing.assert_allclose(mc.settings["psi_d"], turn(times), rtol=1e-15)
+    table = monte_carlo(3, seed=4, duration=10.0, scenario={"psi_d": turn(times)},
+                        engine="numpy")
+    np.testing.assert_array_equal(table.final_error, mc.final_error)
+    loop = closed_loop(steering_plant(), smc_controller())
+    for i in range(3):
+        plant = {name: float(mc.params[name][i]) for name in mc.coefficients}
+        one = simulate(loop, times, x0=[0.0, 0.0, 1.0], psi_d=turn(times), params=plant)
+        assert mc.final_error[i] == pytest.approx(abs(one.outputs["e1"][-1]), abs=1e-7)
+    fig = plot_envelope(mc)
+    try:
+        line = [ln for ln in fig.axes[0].lines if ln.get_label() == "reference ψ_d"][0]
+        t = mc.envelope["time"]
+        np.testing.assert_allclose(line.get_ydata(), np.degrees(np.interp(t, times, turn(times))))
+    finally:
+        plt.close(fig)
+
+
+@pytest.mark.parametrize(("psi_d", "error", "match"), [
+    ([0.0, 1.0], ValueError, r"scenario\['psi_d'\] over time must have one value per output"),
+    (lambda t: [t, t], TypeError, r"scenario\['psi_d'\] as a callable must return one number"),
+    ("north", TypeError, r"psi_d must be a real number"),
+])
+def test_a_reference_over_time_that_does_not_fit_is_refused(psi_d, error, match):
+    with pytest.raises(error, match=match):
+        monte_carlo(2, seed=0, duration=10.0, scenario={"psi_d": psi_d})

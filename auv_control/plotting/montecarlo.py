@@ -17,7 +17,9 @@ def plot_envelope(result, reference=None):
     result : MonteCarloResult
         The study, from :func:`monte_carlo`.
     reference : float, optional
-        Desired heading [rad], drawn dashed; default the study's ``psi_d``.
+        Desired heading [rad], drawn dashed; default the study's ``psi_d``
+        (a number, or its values over time for a study that had a reference
+        over time).
 
     Returns
     -------
@@ -45,11 +47,14 @@ def plot_envelope(result, reference=None):
     import matplotlib.pyplot as plt
 
     _check_result(result)
-    if reference is None:
-        reference = result.settings["psi_d"]
-    reference = check_real("reference", reference)
     env = result.envelope
     t, deg = env["time"], np.degrees
+    if reference is None and np.ndim(result.settings["psi_d"]) > 0:
+        # A reference over time: its values at the study's output times, on the grid.
+        reference = np.interp(t, result.settings["reference_time"], result.settings["psi_d"])
+    else:
+        reference = check_real(
+            "reference", result.settings["psi_d"] if reference is None else reference)
     fig, (ax, ax_err) = plt.subplots(
         2, 1, figsize=(7.5, 6.5), sharex=True, layout="constrained",
         gridspec_kw={"height_ratios": [3, 2]},
@@ -85,7 +90,8 @@ def plot_envelope(result, reference=None):
         ax.fill_between(t, deg(env["mean"] - 2 * env["std"]), deg(env["mean"] + 2 * env["std"]),
                         color=COLOURS[0], alpha=0.35, label="mean ± 2 std")
         ax.plot(t, deg(env["mean"]), color=COLOURS[0], lw=1.5, label="mean")
-    ax.axhline(np.degrees(reference), color="k", ls="--", lw=1.0, label="reference ψ_d")
+    ax.plot(t, np.broadcast_to(deg(reference), t.shape), color="k", ls="--", lw=1.0,
+            label="reference ψ_d")
     threshold = np.degrees(result.settings["threshold"])
     ax_err.axhline(threshold, color="k", ls=":", lw=1.0,
                    label=f"convergence threshold {threshold:.2g} deg")

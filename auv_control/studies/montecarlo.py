@@ -121,7 +121,8 @@ def _setup(scenario, controller, duration, tail):
             f"duration = {setup['duration']!r} s, tail = {tail!r} s; lengthen duration or "
             "shorten tail"
         )
-    setup["psi_d"] = check_real("psi_d", setup["psi_d"])
+    reference = _reference(setup["psi_d"], Scenario(setup["name"], duration=setup["duration"],
+                                                    dt=setup["dt"]).times())
     if not isinstance(setup["gains"], Mapping):
         raise TypeError(
             f"scenario['gains'] must be a dict of a1, beta, eps, got {setup['gains']!r}"
@@ -145,7 +146,7 @@ def _setup(scenario, controller, duration, tail):
         "kwargs": {
             "T": grid.times(),
             "x0": setup["x0"],
-            "psi_d": setup["psi_d"],
+            **reference,
             "d": setup["d"],
             "d_amplitude": setup["d_amplitude"],
             "d_frequency": setup["d_frequency"],
@@ -198,6 +199,33 @@ def _simulate_runs(kwargs, coefficients, gains, model, runs):
     return done_a + done_b, failed_a + failed_b
 
 
+def _reference(psi_d, times):
+    """simulate_batch's arguments for the scenario's reference: a number, or over `times`."""
+    if not callable(psi_d) and np.ndim(psi_d) == 0:
+        return {"psi_d": check_real("psi_d", psi_d)}
+    if callable(psi_d):
+        try:
+            values = np.array([float(psi_d(t)) for t in times])
+        except (TypeError, ValueError) as exc:
+            raise TypeError(
+                f"scenario['psi_d'] as a callable must return one number [rad] for a time t [s]: "
+                f"{exc}") from None
+    else:
+        try:
+            values = np.asarray(psi_d, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(
+                f"scenario['psi_d'] must be a number, an array over the output times or a "
+                f"callable of t, got {psi_d!r}") from None
+        if values.shape != times.shape:
+            raise ValueError(
+                f"scenario['psi_d'] over time must have one value per output time, shape "
+                f"{times.shape}; got shape {values.shape}")
+    if not np.all(np.isfinite(values)):
+        raise ValueError("scenario['psi_d'] must be finite at every output time")
+    return {"psi_d": None, "inputs": {"psi_d": values}}
+
+
 def _loop_signals(res, psi_d, command):
     """Heading error, sliding variable (zeros if the controller has none) and command."""
     e1 = res.outputs["e1"] if "e1" in res.outputs else res.psi - psi_d
@@ -218,7 +246,8 @@ def _run_chunk(task):
     for runs, res in done:
         # A run past the divergence bound never gets here: simulate_batch
         # raises for it and _simulate_runs isolates it (counted, not averaged).
-        e1, s, u = _loop_signals(res, kwargs["psi_d"], command)
+        reference = kwargs["psi_d"] if kwargs["psi_d"] is not None else kwargs["inputs"]["psi_d"]
+        e1, s, u = _loop_signals(res, reference, command)
         values = metrics_from_arrays(res.time, e1, s, u, gains.get("eps", 1.0), tail=tail)
         if "s" not in res.outputs:  # no sliding variable, no reaching time
             values["reaching_time"] = np.full(runs.size, np.nan)
@@ -289,7 +318,10 @@ def monte_carlo(
         (``a2 = 0.25`` for the ISMC), 20 s. A dict overrides some of these by
         key: ``'name'``, ``'duration'`` [s], ``'dt'`` [s] (output spacing
         after the first 0.5 s, as :class:`Scenario`; default 0.05),
-        ``'x0'`` (v [m/s], r [rad/s], psi [rad]), ``'psi_d'`` [rad],
+        ``'x0'`` (v [m/s], r [rad/s], psi [rad]), ``'psi_d'`` [rad] (a
+        number, or a reference over time: an array of one value per output
+        time or a callable of ``t``, interpolated linearly between the output
+        times as :func:`simulate_batch` does),
         ``'d'``, ``'d_amplitude'`` [N·m], ``'d_frequency'`` [rad/s] (default
         1, eq. 20: ``d_amplitude`` alone is a cosine of 1 rad/s),
         ``'gains'`` (dict of some of ``a1`` [1/s], ``beta`` [rad/s²],
@@ -551,14 +583,19 @@ def monte_carlo(
         "worst_settling_time": worst(metrics["settling_time"]),
         "worst_steady_state_error": worst(metrics["steady_state_error_max"]),
     }
+    # The reference as the study ran it: a number, or its values at the output times.
+    reference = kwargs["psi_d"] if kwargs["psi_d"] is not None else (
+        kwargs["inputs"]["psi_d"].tolist())
     settings = {
         "n": n, "box": box, "sampler": sampler, "seed": seed,
         "controller": setup["controller"] if named else controller.name,
         "scenario": setup["name"], "coefficients": list(coefficients),
         "duration": float(times[-1]), "dt": setup["dt"], "tail": tail, "threshold": threshold,
-        "chunk_size": int(np.diff(bounds).max()), "psi_d": kwargs["psi_d"], "period": period,
+        "chunk_size": int(np.diff(bounds).max()), "psi_d": reference, "period": period,
         "delay": delay,
     }
+    if np.ndim(reference) > 0:  # the times of its values, for the figures
+        settings["reference_time"] = times.tolist()
     return MonteCarloResult(
         coefficients=coefficients, factors=factors, params=params, metrics=metrics,
         final_error=final, converged=converged, diverged=diverged, summary=summary,
