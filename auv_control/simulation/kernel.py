@@ -99,16 +99,17 @@ def compiled_available():
     return True
 
 
-def _integrator(update, output, njit, module, table=True):
+def _integrator(update, output, njit, module, table=False):
     """The per-run RK45 loop over a batch, calling the compiled `update` and `output`.
 
     Its functions are moved into `module` (the generated module's name) before
     they are compiled: numba names machine code by module and qualified name, and
     two loops' integrators loaded in one process must not share a symbol.
-    Without `table` the inputs are the constants and cosines alone: the table's
-    code is left out of the machine code, not skipped at run time (kept in, the
-    interpolation costs the paper's loop about half its speed, measured by
-    ``benchmarks/bench_loops.py``), and the table arguments are not read.
+    Without `table` (the default) the inputs are the constants and cosines
+    alone: the table's code is left out of the machine code, not skipped at run
+    time (kept in, the interpolation cost the paper's loop about half its speed,
+    measured by ``benchmarks/bench_loops.py``), and the table arguments are not
+    read. With `table`, the table must have at least two times.
     """
 
     def jit(function, **options):
