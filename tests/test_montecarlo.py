@@ -27,8 +27,8 @@ from auv_control.controllers import sliding_mode as _controllers
 from auv_control.plotting.montecarlo import _prefixed, plot_envelope, plot_histograms
 from auv_control.simulation import batch as _batch
 from auv_control.studies import montecarlo as _montecarlo
+from auv_control.studies._montecarlo_setup import DEFAULT_SETUP
 from auv_control.studies.montecarlo import (
-    DEFAULT_SETUP,
     UNCERTAIN,
     MonteCarloResult,
     _sample_factors,
