@@ -238,9 +238,10 @@ def test_no_plant_trim_to_start_from():
     # has no start (a loop with the nominal model's controllers).
     loop = remus6dof_loop(Remus6DOFParameters.prestero(munk=False), model=P, u0=U_STAR)
     with pytest.raises(OperatingPointError,
-                       match=r"no trim start of 'remus6dof_loop' found at psi_d = 0.0, thrust = 3.86, "
-                             r"d = 0.0, z_d = 0.0: the 6-DOF plant's own trim, the search's "
-                             r"start, fails \(.*beyond the fin limit ±13.6°\); give x0"):
+                       match=r"no trim start of 'remus6dof_loop' found at psi_d = 0.0, "
+                             r"thrust = 3.86, d = 0.0, z_d = 0.0: the 6-DOF plant's own trim, "
+                             r"the search's start, fails \(.*beyond the fin limit ±13.6°\); "
+                             r"give x0"):
         trim_start(loop, inputs={"thrust": 3.86})
 
 
