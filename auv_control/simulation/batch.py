@@ -70,8 +70,9 @@ GAIN_SIGNS = {"a1": {"positive": True}, "a2": {"nonnegative": True},
 
 def _blocks(value, argument):
     """Blocks from one block (or system built from one), a sequence of them, or None."""
+    parts = as_parts(value, argument)
     return [block_of(system, f"{argument}[{i}]" if len(parts) > 1 else argument)
-            for parts in [as_parts(value, argument)] for i, system in enumerate(parts)]
+            for i, system in enumerate(parts)]
 
 
 def batch_parts(plant=None, controller="smc", actuator=None, *, model=None):
