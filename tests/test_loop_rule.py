@@ -150,3 +150,22 @@ def test_a_state_between_two_controllers_is_no_algebraic_loop():
     loop = closed_loop(steering_plant(), [_lag("g", ["tau"], ["psi_d"]),
                                           _static("c", ["psi_d", "psi"], ["tau"], gain=-1.0)])
     assert loop.state_labels[-1] == "g_psi_d"
+
+
+def test_a_controller_reading_an_actuated_input_measures_the_actuator_not_the_command():
+    # The SMC's 'tau' commands the lag (the actuated plant input's name is the lag's
+    # output); a second controller that reads 'tau' (an anti-windup, say) gets what the
+    # lag delivers, as the loop's output 'tau' is, not the command 'tau_c'.
+    lag = _lag("lag", ["tau_c"], ["tau"])
+    watch = _lag("watch", ["tau", "psi"], ["psi_d"])
+    loop = closed_loop(steering_plant(), [watch, smc_controller()], actuator=lag)
+    assert ["watch.tau", "lag.tau"] in loop.structure.connections
+    assert ["lag.tau_c", "smc.tau"] in loop.structure.connections
+    assert loop.output_labels[3:6] == ["tau", "psi_d", "tau_c"]
+
+
+def test_no_command_names_what_an_actuated_input_takes():
+    lag = rudder_actuator(name="lag", input="tau_k", output="tau")
+    with pytest.raises(ValueError, match=r"lacks the output\(s\) 'd' \(or 'd_c'\) or 'tau' "
+                                         r"\(or 'tau_c', 'tau_k', for actuator 'lag'\)"):
+        closed_loop(steering_plant(), _static("c", ["psi"], ["x"]), actuator=lag)

@@ -9,9 +9,10 @@ as ``interconnect`` matches names:
   output named like the actuator's input, ``u`` or ``u_c`` drives the actuator
   instead;
 - a controller output named like another controller's input feeds it (a
-  guidance block's ``psi_d`` into the heading autopilot);
-- a controller input named like a plant output (or an actuator's output) that
-  no controller drives is that measurement;
+  guidance block's ``psi_d`` into the heading autopilot), except the name of
+  an actuated plant input, which is the actuator's output;
+- a controller input named like a plant output or an actuator's output is that
+  measurement (what the actuator delivers, not the command);
 - what nothing drives stays an input of the loop: references, disturbances,
   an ocean current; one loop input feeds every part that reads that name.
 

@@ -187,8 +187,12 @@ def loop_structure(plant, controllers, actuators=None):
                         targets.append(f"{aname}.{a_in}")
                 elif y in (u, f"{u}_c"):
                     targets.append(f"{pname}.{u}")
-            targets += [f"{other}.{y}" for other, o_in, _, _ in names
-                        if other != cname and y in o_in]
+            # The name of an actuated plant input is the actuator's output: a controller
+            # output of that name commands the actuator, and a controller that reads the
+            # name measures what the actuator delivers, not the command.
+            if y not in actuated:
+                targets += [f"{other}.{y}" for other, o_in, _, _ in names
+                            if other != cname and y in o_in]
             for target in targets:
                 drive(target, f"{cname}.{y}")
             driven_any = driven_any or bool(targets)
@@ -227,7 +231,8 @@ def loop_structure(plant, controllers, actuators=None):
             commands.append((u, source[0], None))
     if not commands:
         wanted = [f"'{u}' (or '{u}_c')" for u in p_in if u not in actuated] + [
-            f"'{a_in}' (for actuator {aname!r})" for aname, a_in in actuated.values()]
+            f"'{u}' (or '{u}_c', '{a_in}', for actuator {aname!r})"
+            for u, (aname, a_in) in actuated.items()]
         who = (f"controller {names[0][0]!r} lacks" if len(names) == 1
                else f"none of the controllers {_listing([n[0] for n in names])} has")
         raise ValueError(
