@@ -55,7 +55,7 @@ import numpy as np
 
 from .._validation import check_name, check_real
 from ..blocks.protocol import Block, ModelRangeError
-from .remus6dof_parameters import MASS_FIELDS, Remus6DOFParameters
+from .remus6dof_parameters import MASS_FIELDS, Remus6DOFParameters, mass_rows
 
 __all__ = [
     "remus6dof_forces",
@@ -177,20 +177,6 @@ def _forces(x, inputs, p):
     return [rb[i] + hs[i] + hydro[i] for i in range(6)]
 
 
-def _mass_rows(p):
-    """The rows of :func:`remus6dof_mass_matrix`, None for its structural zeros."""
-    m, ixx, iyy, izz, xg, yg, zg = (p[k] for k in MASS_FIELDS[:7])
-    mx, my, mz = m * xg, m * yg, m * zg
-    return (
-        [m - p["X_udot"], None, None, None, mz, -my],
-        [None, m - p["Y_vdot"], None, -mz, None, mx - p["Y_rdot"]],
-        [None, None, m - p["Z_wdot"], my, -mx - p["Z_qdot"], None],
-        [None, -mz, my, ixx - p["K_pdot"], None, None],
-        [mz, None, -mx - p["M_wdot"], None, iyy - p["M_qdot"], None],
-        [-my, mx - p["N_vdot"], None, None, None, izz - p["N_rdot"]],
-    )
-
-
 def _gauss_jordan(rows):
     """Inverse of a matrix by rows (None a structural zero), by Gauss–Jordan elimination."""
     # No pivoting (the mass matrix is positive definite); plain arithmetic on the
@@ -211,7 +197,7 @@ def _gauss_jordan(rows):
 
 @functools.lru_cache(maxsize=64)
 def _cached_inverse(values):
-    return _gauss_jordan(_mass_rows(dict(zip(MASS_FIELDS, values, strict=True))))
+    return _gauss_jordan(mass_rows(dict(zip(MASS_FIELDS, values, strict=True))))
 
 
 def _inverse_mass(p):
@@ -219,7 +205,7 @@ def _inverse_mass(p):
     values = tuple(p[k] for k in MASS_FIELDS)
     if all(isinstance(v, float) for v in values):  # numpy's float64 is a float too
         return _cached_inverse(values)
-    return _gauss_jordan(_mass_rows(p))
+    return _gauss_jordan(mass_rows(p))
 
 
 def _first(bad, t, states=None):

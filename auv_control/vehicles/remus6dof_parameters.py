@@ -44,7 +44,6 @@ the unit given here. The fin limit is Prestero's ±13.6° (Table 2.2), not the
 """
 
 import dataclasses
-import functools
 import math
 
 import numpy as np
@@ -371,38 +370,29 @@ def remus6dof_mass_matrix(p):
     >>> float(M[1, 1]), float(M[1, 5]), float(M[1, 3].round(4))
     (65.98, -1.93, -0.5974)
     """
-    m, ixx, iyy, izz, xg, yg, zg = (p[k] for k in MASS_FIELDS[:7])
-    mx, my, mz = m * xg, m * yg, m * zg
-    zero = 0.0 * m
-    rows = (
-        (m - p["X_udot"], zero, zero, zero, mz, -my),
-        (zero, m - p["Y_vdot"], zero, -mz, zero, mx - p["Y_rdot"]),
-        (zero, zero, m - p["Z_wdot"], my, -mx - p["Z_qdot"], zero),
-        (zero, -mz, my, ixx - p["K_pdot"], zero, zero),
-        (mz, zero, -mx - p["M_wdot"], zero, iyy - p["M_qdot"], zero),
-        (-my, mx - p["N_vdot"], zero, zero, zero, izz - p["N_rdot"]),
-    )
+    zero = 0.0 * p["m"]
+    rows = tuple(tuple(zero if e is None else e for e in row) for row in mass_rows(p))
     entries = np.broadcast_arrays(*(np.asarray(e, dtype=float) for row in rows for e in row))
     stacked = np.stack(entries, axis=-1)  # (..., 36)
     return stacked.reshape(stacked.shape[:-1] + (6, 6))
 
 
-@functools.lru_cache(maxsize=64)
-def _inverse_of(values):
-    return np.linalg.inv(remus6dof_mass_matrix(dict(zip(MASS_FIELDS, values, strict=True))))
+def mass_rows(p):
+    """The rows of :func:`remus6dof_mass_matrix`, None for its structural zeros (private).
 
-
-def inverse_mass_matrix(p):
-    """Inverse of :func:`remus6dof_mass_matrix`, computed once per set of values (private).
-
-    The mass matrix is constant for given coefficients: for scalar values the
-    inverse is cached by those values; for a batch (arrays) it is inverted
-    per run, shape ``(N, 6, 6)``.
+    Written once: the mass matrix is built from them, and the plant inverts them by
+    elimination entry by entry, skipping the zeros.
     """
-    values = tuple(p[k] for k in MASS_FIELDS)
-    if all(isinstance(v, float) for v in values):  # numpy's float64 is a float too
-        return _inverse_of(values)
-    return np.linalg.inv(remus6dof_mass_matrix(p))
+    m, ixx, iyy, izz, xg, yg, zg = (p[k] for k in MASS_FIELDS[:7])
+    mx, my, mz = m * xg, m * yg, m * zg
+    return (
+        [m - p["X_udot"], None, None, None, mz, -my],
+        [None, m - p["Y_vdot"], None, -mz, None, mx - p["Y_rdot"]],
+        [None, None, m - p["Z_wdot"], my, -mx - p["Z_qdot"], None],
+        [None, -mz, my, ixx - p["K_pdot"], None, None],
+        [mz, None, -mx - p["M_wdot"], None, iyy - p["M_qdot"], None],
+        [-my, mx - p["N_vdot"], None, None, None, izz - p["N_rdot"]],
+    )
 
 
 Remus6DOFParameters.__doc__ = (
