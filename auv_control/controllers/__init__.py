@@ -3,7 +3,8 @@
 The paper's sliding-mode law and its SMC / ISMC (``laws``, ``sliding_mode``), the
 gain design for a finned vehicle (``gains``), the super-twisting, PID and LQR
 baselines, the reference model, and the heading, depth and speed autopilots of
-the 6-DOF REMUS (``remus6dof_autopilot``).
+the 6-DOF REMUS (``remus6dof_autopilot``), the sliding-mode and
+successive-loop depth autopilots (``depth``) and waypoint guidance (``guidance``).
 """
 
 from .._namespace import public_names
@@ -18,6 +19,8 @@ _MODULES = (
     "lqr",
     "reference",
     "remus6dof_autopilot",
+    "depth",
+    "guidance",
 )
 
 __all__ = public_names(__name__, _MODULES, globals())

@@ -2,7 +2,7 @@
 
 The paper's steering plane (``parameters``, ``dynamics``, ``plant``), the REMUS 100
 steering plane and Prestero's 6-DOF REMUS (``remus*``), and the fin, moment and
-propeller actuators (``actuators``).
+propeller actuators (``actuators``), and ocean currents (``current``).
 """
 
 from .._namespace import public_names
@@ -17,6 +17,7 @@ _MODULES = (
     "actuators",
     "remus6dof_parameters",
     "remus6dof",
+    "current",
 )
 
 __all__ = public_names(__name__, _MODULES, globals())

@@ -1,0 +1,3 @@
+"""Waypoint guidance blocks (placeholder, being written)."""
+
+__all__: list[str] = []

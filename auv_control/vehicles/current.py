@@ -1,0 +1,3 @@
+"""Ocean currents (placeholder, being written)."""
+
+__all__: list[str] = []
