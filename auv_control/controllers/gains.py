@@ -83,7 +83,9 @@ import numpy as np
 from .._validation import check_real
 from ..vehicles.actuators import FIN_LIMIT, check_max_angle
 from ..vehicles.remus import remus_forces, remus_yaw_acceleration
+from ..vehicles.remus6dof_parameters import Remus6DOFParameters
 from ..vehicles.remus_parameters import check_remus, mass_matrix
+from .sliding_mode import steering_parameters
 
 __all__ = ["design_sliding_gains", "SlidingGains"]
 
@@ -139,7 +141,7 @@ class SlidingGains:
 
 
 def design_sliding_gains(
-    model=None, u0=1.5, max_angle=FIN_LIMIT, box=0.2, d_max=0.0, *,
+    model=None, u0=1.5, max_angle=None, box=0.2, d_max=0.0, *,
     beta=None, time_constant=0.1, eta=0.01, share=0.5,
     a1=0.3, a2=0.0, r_max=REFERENCE_RATE, v_max=None, r_dot_max=REFERENCE_ACCELERATION,
 ):
@@ -147,12 +149,16 @@ def design_sliding_gains(
 
     Parameters
     ----------
-    model : RemusParameters, optional
+    model : RemusParameters or Remus6DOFParameters, optional
         The controller's nominal model (default :meth:`RemusParameters.prestero`).
+        A 6-DOF model gives its steering-plane coefficients (the same names,
+        ``I_z = I_zz``): the result is the one on the :class:`RemusParameters`
+        with those numbers.
     u0 : float, optional
         Surge speed [m/s], > 0 (default 1.5).
     max_angle : float, optional
-        Fin limit [rad], in (0, pi/2) (default 15°).
+        Fin limit [rad], in (0, pi/2) (default 15°, :func:`rudder_actuator`'s;
+        a 6-DOF model's own ``delta_max``, 13.6° for Prestero's).
     box : float, optional
         Relative uncertainty of every coefficient but ``x_g`` (mass matrix,
         rudder and hydrodynamics), in [0, 1) (default 0.2: ±20 %).
@@ -194,8 +200,9 @@ def design_sliding_gains(
     Raises
     ------
     TypeError
-        If `model` is not a :class:`RemusParameters` (a
-        :class:`SteeringParameters` included) or a number is not a real number.
+        If `model` is not a :class:`RemusParameters` or a
+        :class:`Remus6DOFParameters` (a :class:`SteeringParameters` included)
+        or a number is not a real number.
     ValueError
         If a number is out of range; if ``beta_min > beta_max`` (the
         reaching condition cannot hold within the fin's authority); or if a
@@ -232,7 +239,9 @@ def design_sliding_gains(
         ...
     ValueError: beta = 20 rad/s² is beyond the fin's authority ... it asks 718.1° of rudder ...
     """
-    model = check_remus("model", model)
+    if max_angle is None:
+        max_angle = model.delta_max if isinstance(model, Remus6DOFParameters) else FIN_LIMIT
+    model = check_remus("model", steering_parameters(model))
     u0 = check_real("u0", u0, positive=True)
     max_angle = check_max_angle(max_angle)
     box = check_real("box", box, nonnegative=True)

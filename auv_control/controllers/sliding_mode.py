@@ -5,6 +5,8 @@ from ..blocks.protocol import Block
 from ..vehicles.actuators import FIN_LIMIT, check_max_angle, clip
 from ..vehicles.parameters import SteeringParameters, check_parameters
 from ..vehicles.remus import remus_yaw_acceleration
+from ..vehicles.remus6dof_parameters import Remus6DOFParameters
+from ..vehicles.remus_parameters import FIELDS as REMUS_FIELDS
 from ..vehicles.remus_parameters import RemusParameters
 from .laws import BOUNDARY_LAYERS, fin_sliding_mode_law, heading_error, sliding_mode_law
 
@@ -25,8 +27,24 @@ def check_gains(gains):
     return checked
 
 
+def steering_parameters(model):
+    """The steering-plane coefficients of a 6-DOF model, as a RemusParameters (private helper).
+
+    The 6-DOF fields of the steering plane have the same names and values, but
+    for the yaw inertia: ``I_z = I_zz``. Anything else is returned as it is.
+    """
+    if not isinstance(model, Remus6DOFParameters):
+        return model
+    values = {name: getattr(model, "I_zz" if name == "I_z" else name) for name in REMUS_FIELDS}
+    return RemusParameters(**values)
+
+
 def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, integral,
-                u0=None, max_angle=None, anti_windup=None):
+                u0=None, max_angle=None, anti_windup=None, output_name=None):
+    if isinstance(model, Remus6DOFParameters):
+        # Its fins' limit is its own (Prestero's 13.6°), not rudder_actuator's default.
+        max_angle = model.delta_max if max_angle is None and integral else max_angle
+        model = steering_parameters(model)
     finned = isinstance(model, RemusParameters)
     if finned:
         u0 = check_real("u0", 1.5 if u0 is None else u0, positive=True)
@@ -43,7 +61,8 @@ def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, inte
             max_angle = check_max_angle(max_angle)
         nominal = model.as_dict() | {"u0": u0}
     else:
-        for key, value in (("u0", u0), ("max_angle", max_angle), ("anti_windup", anti_windup)):
+        for key, value in (("u0", u0), ("max_angle", max_angle), ("anti_windup", anti_windup),
+                           ("output", output_name)):
             if value is not None:
                 raise ValueError(
                     f"{key} applies to a finned model (RemusParameters) only; a "
@@ -51,7 +70,8 @@ def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, inte
                 )
         if model is not None and not isinstance(model, SteeringParameters):
             raise TypeError(
-                f"model must be a SteeringParameters or a RemusParameters, got "
+                f"model must be a SteeringParameters or a RemusParameters (or a "
+                f"Remus6DOFParameters), got "
                 f"{type(model).__name__}"
             )
         model = check_parameters("model", model)
@@ -63,6 +83,11 @@ def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, inte
         if not isinstance(value, bool):
             raise TypeError(f"{flag} must be True or False, got {value!r}")
     check_name("name", name)
+    if finned:
+        output_name = check_name("output", "delta_c" if output_name is None else output_name)
+        if output_name in ("s", "e1"):
+            raise ValueError(f"output must not be 's' or 'e1' (the other outputs), got "
+                             f"{output_name!r}")
 
     # The nominal model is closed over, never a python-control parameter: a
     # perturbed plant passed as ``params`` must not perturb the controller.
@@ -101,7 +126,7 @@ def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, inte
     return Block(
         name,
         inputs=reference + ["v", "r", "psi"],
-        outputs=["delta_c" if finned else "tau", "s", "e1"],
+        outputs=[output_name if finned else "tau", "s", "e1"],
         update=update if integral else None,
         output=output,
         states=["z"] if integral else (),
@@ -127,6 +152,9 @@ _COMMON_DOC = """
         The controller's nominal model, fixed when it is built (default
         :meth:`SteeringParameters.paper`). It is not a python-control
         parameter, so perturbing the plant through ``params`` leaves it alone.
+        A :class:`Remus6DOFParameters` gives its steering-plane coefficients
+        (the same names, ``I_z = I_zz``) and its fin limit ``delta_max``
+        (13.6°) as the ISMC's default `max_angle`.
         A :class:`RemusParameters` makes a finned controller: its output is
         the rudder command ``delta_c`` [rad] of :func:`fin_sliding_mode_law`
         (the REMUS model inverted through its mass matrix), for
@@ -162,7 +190,14 @@ _COMMON_DOC = """
         changes the plant alone (the fin then works ``k = (2.5/1.5)² = 2.78``
         times as hard as the model thinks, with no warning). Build the
         controller at the plant's speed; a gain-scheduled controller would
-        follow a changing speed (not provided).{fin}
+        follow a changing speed (not provided).
+    output : str, optional
+        Name of the finned controller's command (default ``'delta_c'``, the
+        input of :func:`rudder_actuator`'s default). On the 6-DOF plant,
+        whose fins are ``delta_r`` and ``delta_s``, ``'delta_c'`` drives no
+        actuator: give the rudder actuator's input (``'delta_r_c'``) or
+        ``'delta_r'``, so that the loop rule connects it. Only with a finned
+        model.{fin}
 
     Returns
     -------
@@ -190,11 +225,13 @@ _COMMON_DOC = """
 def smc_controller(
     model=None, a1=1.0, beta=20.0, eps=0.5, *,
     law="corrected", boundary="sat", wrap=False, feedforward=False, name="smc", u0=None,
+    output=None,
 ):
     return _controller(
         model,
         {"a1": a1, "beta": beta, "eps": eps},
         law, SMC_LAWS, boundary, wrap, feedforward, name, integral=False, u0=u0,
+        output_name=output,
     )
 
 
@@ -231,13 +268,13 @@ smc_controller.__doc__ = (
 def ismc_controller(
     model=None, a1=1.0, a2=0.25, beta=20.0, eps=0.5, *,
     law="corrected", boundary="sat", wrap=False, feedforward=False, name="ismc", u0=None,
-    max_angle=None, anti_windup=None,
+    max_angle=None, anti_windup=None, output=None,
 ):
     return _controller(
         model,
         {"a1": a1, "a2": a2, "beta": beta, "eps": eps},
         law, ISMC_LAWS, boundary, wrap, feedforward, name, integral=True, u0=u0,
-        max_angle=max_angle, anti_windup=anti_windup,
+        max_angle=max_angle, anti_windup=anti_windup, output_name=output,
     )
 
 
