@@ -4,34 +4,13 @@ import control as ct
 import numpy as np
 
 from .._validation import check_real
+from ..blocks.protocol import OperatingPointError
 from ..simulation.response import _check_params, _initial_state, _short_names
+from ..vehicles.remus6dof_trim import RESIDUAL_TOLERANCE
 
-__all__ = ["OperatingPointError", "operating_point", "linearize"]
-
-
-#: Largest state-derivative residual [SI units per second] accepted at an
-#: operating point.
-RESIDUAL_TOLERANCE = 1e-8
+__all__ = ["operating_point", "linearize"]
 
 
-class OperatingPointError(ValueError):
-    """Raised when no operating point (equilibrium) is found.
-
-    ``control.find_operating_point`` does not raise when its root finder fails:
-    it returns ``states=None`` or a point that is not an equilibrium. This
-    error is raised instead, with the root finder's message.
-
-    Parameters
-    ----------
-    message : str
-        What failed, and what usually causes it.
-
-    Examples
-    --------
-    >>> from auv_control import OperatingPointError
-    >>> issubclass(OperatingPointError, ValueError)
-    True
-    """
 
 
 def _check_system(system):

@@ -1,4 +1,4 @@
-r"""Straight, level trim of the 6-DOF REMUS and its linearisation there.
+r"""The 6-DOF REMUS linearised at its trim, and the trim start of a whole loop.
 
 The trim at a given thrust is an equilibrium of everything but the position
 along the path: every derivative is zero except ``x'`` and ``y'`` (the
@@ -38,147 +38,17 @@ import control as ct
 import numpy as np
 
 from .._validation import check_name, check_names, check_real
+from ..blocks.protocol import ModelRangeError, OperatingPointError
 from ..simulation.response import _check_params
-from ..vehicles.remus6dof import INPUTS, STATES, ModelRangeError, remus6dof_plant
-from .operating import RESIDUAL_TOLERANCE, OperatingPointError, _check_system
+from ..vehicles.remus6dof import STATES, remus6dof_plant
+from ..vehicles.remus6dof_trim import RESIDUAL_TOLERANCE, _params, remus6dof_trim
+from .operating import _check_system
 
-__all__ = ["remus6dof_trim", "remus6dof_linearize", "trim_start", "TrimStart"]
+__all__ = ["remus6dof_linearize", "trim_start", "TrimStart"]
 
 # x, y and psi are held; z is held through its output (python-control counts
 # every output as a constraint unless output indices are given, and refuses an
 # empty list), so that constraints and unknowns are both eleven.
-_FIXED_STATES = [STATES.index(s) for s in ("x", "y", "psi")]
-_Z = STATES.index("z")
-_FREE_DERIVS = [STATES.index(s) for s in ("x", "y")]
-
-
-def _check_plant(system):
-    if not isinstance(system, ct.NonlinearIOSystem) or list(system.state_labels) != list(
-        STATES
-    ) or list(system.input_labels) != list(INPUTS):
-        raise TypeError(
-            "system must be a 6-DOF REMUS plant (remus6dof_plant()) with states "
-            f"{', '.join(STATES)} and inputs {', '.join(INPUTS)}; got "
-            f"{getattr(system, 'name', type(system).__name__)!r}"
-        )
-
-
-def _params(system, params):
-    if params is None:
-        return {}
-    if not isinstance(params, dict):
-        raise TypeError(f"params must be a dict of coefficient values, got {params!r}")
-    check_names("params", params, tuple(system.params))
-    return dict(params)
-
-
-def remus6dof_trim(system, thrust=None, psi=0.0, z=0.0, params=None):
-    """Find the straight, level trim of the 6-DOF REMUS at a given thrust.
-
-    Parameters
-    ----------
-    system : control.NonlinearIOSystem
-        :func:`remus6dof_plant` (or a copy with the same signals).
-    thrust : float, optional
-        Propeller thrust [N], > 0; default the plant's ``X_prop`` (3.86 N).
-    psi : float, optional
-        Heading [rad] held; default 0.
-    z : float, optional
-        Depth [m] held; default 0.
-    params : dict, optional
-        Coefficient values for this trim, by name.
-
-    Returns
-    -------
-    control.OperatingPoint
-        ``states`` (the 12 states, ``x = y = 0``), ``inputs`` (``delta_r,
-        delta_s, thrust, d``) and ``result`` (``scipy.optimize.root``'s).
-
-    Raises
-    ------
-    TypeError
-        If `system` is not a 6-DOF REMUS plant or `params` not a dict.
-    ValueError
-        If `thrust`, `psi` or `z` is not finite (or the thrust not > 0), or
-        `params` names a coefficient the plant lacks (the message suggests
-        the closest and lists the accepted names).
-    OperatingPointError
-        If the thrust is beyond the roll bound of the module notes
-        (``R X_prop / |K_prop|``, 41.7 N for Prestero's vehicle: no heel
-        holds the propeller's torque), if the trim needs a fin beyond its
-        limit, or if the root finder does not converge (``result.success``
-        false or a residual above 1e-8).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from auv_control import remus6dof_plant, remus6dof_trim
-    >>> plant = remus6dof_plant()
-    >>> op = remus6dof_trim(plant)
-    >>> states = dict(zip(plant.state_labels, op.states))
-    >>> round(float(states["u"]), 3), round(float(np.degrees(states["phi"])), 2)  # m/s, deg
-    (1.477, -5.32)
-    """
-    _check_plant(system)
-    run = _params(system, params)
-    values = {**system.params, **run}
-    thrust = values["X_prop"] if thrust is None else check_real("thrust", thrust, positive=True)
-    psi = check_real("psi", psi)
-    z = check_real("z", z)
-    weight, buoyancy = values["m"] * values["g"], values["B"]
-    restoring = np.hypot(values["z_g"] * weight - values["z_b"] * buoyancy,
-                         values["y_g"] * weight - values["y_b"] * buoyancy)
-    torque = abs(values["K_prop"] / values["X_prop"]) * thrust
-    if torque > restoring:
-        bound = restoring * values["X_prop"] / abs(values["K_prop"])
-        raise OperatingPointError(
-            f"no straight, level trim of {system.name!r} at thrust = {thrust!r} N: the "
-            f"propeller's roll torque {torque:.4g} N·m exceeds the largest restoring moment "
-            f"hypot(z_g W - z_b B, y_g W - y_b B) = {restoring:.4g} N·m, so no heel holds it; "
-            f"a trim needs thrust <= {bound:.4g} N"
-        )
-    x0 = np.zeros(len(STATES))
-    x0[STATES.index("u")] = np.sqrt(-thrust / values["X_uu"])
-    x0[STATES.index("z")] = z
-    x0[STATES.index("psi")] = psi
-    u0 = np.array([0.0, 0.0, thrust, 0.0])
-    derivs = [i for i in range(len(STATES)) if i not in _FREE_DERIVS]
-    # The root finder may try fin angles beyond the limit on its way: search
-    # without the limit, then check the trim against it.
-    search = {**run, "delta_max": np.inf}
-    limit = values["delta_max"]
-    messages = []
-    for method in (None, "lm"):
-        try:
-            op = ct.find_operating_point(
-                system, x0, u0, x0, params=search, iu=[2, 3], iy=[_Z], ix=_FIXED_STATES,
-                idx=derivs, dx0=np.zeros(len(STATES)), root_method=method, return_result=True,
-            )
-        except ModelRangeError as err:
-            messages.append(f"the search left the model's range: {err}")
-            continue
-        residual = np.inf
-        if op.result.success and op.states is not None:
-            dx = system.dynamics(0.0, op.states, op.inputs, params=search)
-            residual = float(np.max(np.abs(dx[derivs])))
-        if residual <= RESIDUAL_TOLERANCE:
-            fins = np.abs(op.inputs[:2])
-            if np.all(fins <= limit):
-                return op
-            raise OperatingPointError(
-                f"the straight, level trim of {system.name!r} at thrust = {thrust!r} N needs "
-                f"delta_r = {np.degrees(op.inputs[0]):.1f}°, delta_s = "
-                f"{np.degrees(op.inputs[1]):.1f}°, beyond the fin limit "
-                f"±{np.degrees(limit):.3g}°"
-            )
-        messages.append(" ".join(str(op.result.message).split()).rstrip("."))
-    raise OperatingPointError(
-        f"no straight, level trim of {system.name!r} found at thrust = {thrust!r} N "
-        f"({'; '.join(messages)}); check that the net buoyancy W - B can be held by the "
-        "stern planes and a small pitch"
-    )
-
-
 def remus6dof_linearize(system, thrust=None, psi=0.0, z=0.0, params=None, name=None):
     """Linearise the 6-DOF REMUS at its straight, level trim, keeping names.
 

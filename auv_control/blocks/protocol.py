@@ -41,7 +41,7 @@ import control as ct
 
 from .._validation import check_name
 
-__all__ = ["Block", "block_of", "ModelRangeError"]
+__all__ = ["Block", "block_of", "ModelRangeError", "OperatingPointError"]
 
 
 def _labels(argument, value):
@@ -427,3 +427,23 @@ class ModelRangeError(ValueError):
 
     def __reduce__(self):  # pickled with its time and state (from a worker process)
         return (ModelRangeError, (self.reason, self.time, self.state))
+
+
+class OperatingPointError(ValueError):
+    """Raised when no operating point (equilibrium) is found.
+
+    ``control.find_operating_point`` does not raise when its root finder fails:
+    it returns ``states=None`` or a point that is not an equilibrium. This
+    error is raised instead, with the root finder's message.
+
+    Parameters
+    ----------
+    message : str
+        What failed, and what usually causes it.
+
+    Examples
+    --------
+    >>> from auv_control import OperatingPointError
+    >>> issubclass(OperatingPointError, ValueError)
+    True
+    """

@@ -123,6 +123,7 @@ from .._validation import check_name, check_real
 from ..blocks.protocol import Block
 from ..vehicles.actuators import check_max_angle, clip
 from ..vehicles.remus6dof import STATES, _equations, check_remus6dof, remus6dof_plant
+from ..vehicles.remus6dof_trim import remus6dof_trim
 
 __all__ = [
     "depth_smc_controller",
@@ -164,8 +165,6 @@ ASSUMPTIONS = (
 
 def _trim_thrust(plant, u0):
     """The thrust [N] whose straight, level trim runs at `u0` (and the trim)."""
-    from ..analysis.trim import remus6dof_trim  # analysis sits above the controllers
-
     p = plant.params
     thrust = p["X_prop"]
     op = remus6dof_trim(plant, thrust)

@@ -17,6 +17,7 @@ _MODULES = (
     "actuators",
     "remus6dof_parameters",
     "remus6dof",
+    "remus6dof_trim",
     "current",
 )
 
