@@ -2,15 +2,23 @@ r"""The 6-DOF REMUS 100 of Prestero (2001): equations written once, and its plan
 
 State ``(u, v, w, p, q, r, x, y, z, phi, theta, psi)``: body velocities
 [m/s, rad/s] (x forward, y starboard, z down, origin at the centre of
-buoyancy) and the earth-fixed position [m] and ZYX Euler angles [rad]
-(Fossen 1994, section 2.2; Prestero 2001, chapter 3). Inputs ``delta_r``
-(rudder), ``delta_s`` (stern planes) [rad], ``thrust`` [N] and the
-disturbance yaw moment ``d`` [N·m].
+buoyancy) **relative to the water**, and the earth-fixed NED position [m]
+and ZYX Euler angles [rad] (Fossen 1994, section 2.2; Prestero 2001,
+chapter 3). Inputs ``delta_r`` (rudder), ``delta_s`` (stern planes) [rad],
+``thrust`` [N] and the disturbance yaw moment ``d`` [N·m].
 
 .. math::
 
     M \dot\nu = \tau_{RB}(\nu) + \tau_{HS}(\eta) + \tau_{H}(\nu, \delta) + \tau_{prop}
-        + (0, 0, 0, 0, 0, d), \qquad \dot\eta = J(\eta)\,\nu
+        + (0, 0, 0, 0, 0, d), \qquad \dot\eta = J(\eta)\,\nu + (v_c^n, 0, 0, 0)
+
+An ocean current (:func:`ocean_current`) enters only the position
+kinematics, as its NED velocity ``v_c^n = (V_c cos beta_c, V_c sin beta_c,
+w_c)`` (:func:`current_ned`; the parameters ``V_c``, ``beta_c``, ``w_c``,
+zero in still water): with ``nu`` the velocity through the water the
+equations of motion are the still-water ones, exact for a constant
+irrotational current (the relative-velocity formulation; what it neglects
+for a varying current is in :mod:`.current`).
 
 - :math:`M` (:func:`remus6dof_mass_matrix`): rigid body with the CG offset
   plus added mass; constant, inverted by Gauss–Jordan elimination written out
@@ -55,6 +63,7 @@ import numpy as np
 
 from .._validation import check_name, check_real
 from ..blocks.protocol import Block, ModelRangeError
+from .current import check_current, current_ned
 from .remus6dof_parameters import MASS_FIELDS, Remus6DOFParameters, mass_rows
 
 __all__ = [
@@ -299,14 +308,18 @@ def remus6dof_derivatives(x, inputs, p, t=None):
     inputs : sequence, length 4
         ``(delta_r, delta_s, thrust, d)`` [rad, rad, N, N·m].
     p : Mapping
-        Coefficients by name; values may be arrays of shape ``(N,)``.
+        Coefficients by name; values may be arrays of shape ``(N,)``. It may
+        also hold an ocean current's ``V_c`` [m/s], ``beta_c`` [rad] and
+        ``w_c`` [m/s] (:meth:`OceanCurrent.params`; each 0 when absent),
+        which add :func:`current_ned` to ``(x', y', z')``.
     t : float, optional
         Time [s], only for the error messages.
 
     Returns
     -------
     ndarray, shape like `x`
-        ``(u', v', w', p', q', r', x', y', z', phi', theta', psi')``.
+        ``(u', v', w', p', q', r', x', y', z', phi', theta', psi')``, the
+        velocities relative to the water.
 
     Raises
     ------
@@ -336,6 +349,31 @@ def remus6dof_derivatives(x, inputs, p, t=None):
 
 def _equations(t, x, inputs, p):
     """The plant's update: :func:`remus6dof_derivatives` without the checks, as a list."""
+    return _motion(x, inputs, p, p.get("V_c", 0.0))
+
+
+def _varying_equations(t, x, inputs, p):
+    """The update of the plant in a varying current: its speed is the fifth input."""
+    delta_r, delta_s, thrust, d, speed = inputs
+    return _motion(x, (delta_r, delta_s, thrust, d), p, speed)
+
+
+def _varying_check(t, x, inputs, p):
+    """:func:`_check` of the four plant inputs, and a finite current speed."""
+    delta_r, delta_s, thrust, d, speed = inputs
+    _check(t, x, (delta_r, delta_s, thrust, d), p)
+    finite = np.isfinite(speed)
+    if not np.all(finite):
+        time = _first(~finite, t)[0]
+        shown = float(speed) if np.ndim(speed) == 0 else speed
+        raise ValueError(
+            f"input 'V_c' = {shown!r} is not finite; V_c must be a finite current speed [m/s]"
+            + ("" if time is None else f" (at t = {time:.6g} s)")
+        )
+
+
+def _motion(x, inputs, p, speed):
+    """Equations of motion in the relative velocity, kinematics plus the current's velocity."""
     u, v, w, pr, q, r, _, _, _, phi, theta, psi = x
     tau = _forces(x, inputs, p)
     nu_dot = [functools.reduce(operator.add, [a * b for a, b in zip(row, tau, strict=True)
@@ -343,10 +381,11 @@ def _equations(t, x, inputs, p):
     cf, sf = np.cos(phi), np.sin(phi)
     ct_, st = np.cos(theta), np.sin(theta)
     cp, sp = np.cos(psi), np.sin(psi)
+    north, east, down = current_ned(speed, p.get("beta_c", 0.0), p.get("w_c", 0.0))
     eta_dot = [
-        cp * ct_ * u + (cp * st * sf - sp * cf) * v + (cp * st * cf + sp * sf) * w,
-        sp * ct_ * u + (sp * st * sf + cp * cf) * v + (sp * st * cf - cp * sf) * w,
-        -st * u + ct_ * sf * v + ct_ * cf * w,
+        cp * ct_ * u + (cp * st * sf - sp * cf) * v + (cp * st * cf + sp * sf) * w + north,
+        sp * ct_ * u + (sp * st * sf + cp * cf) * v + (sp * st * cf - cp * sf) * w + east,
+        -st * u + ct_ * sf * v + ct_ * cf * w + down,
         pr + (sf * q + cf * r) * st / ct_,
         cf * q - sf * r,
         (sf * q + cf * r) / ct_,
@@ -447,7 +486,7 @@ def check_remus6dof(name, value):
     return value
 
 
-def remus6dof_plant(params=None, name="remus6dof"):
+def remus6dof_plant(params=None, name="remus6dof", *, current=None):
     """Build Prestero's 6-DOF REMUS 100 as a block's python-control system.
 
     Parameters
@@ -456,6 +495,10 @@ def remus6dof_plant(params=None, name="remus6dof"):
         The vehicle; default :meth:`Remus6DOFParameters.prestero`.
     name : str, optional
         System name (default ``'remus6dof'``).
+    current : OceanCurrent, optional
+        An ocean current (:func:`ocean_current`); default None, still water.
+        It adds its NED velocity to ``(x', y', z')`` and changes nothing
+        else: the velocity states are relative to the water.
 
     Returns
     -------
@@ -464,14 +507,22 @@ def remus6dof_plant(params=None, name="remus6dof"):
         ``±delta_max``), ``thrust`` [N] (Prestero's ``X_prop``; the roll
         torque ``(K_prop / X_prop) thrust`` comes with it) and ``d`` (a
         disturbance yaw moment [N·m]); states and outputs ``u, v, w, p, q,
-        r, x, y, z, phi, theta, psi`` (full-state output). Its
-        python-control parameters are the coefficients by field name; its
-        ``block`` attribute is the :class:`Block`, for the batch engine.
+        r, x, y, z, phi, theta, psi`` (full-state output; ``u`` to ``r``
+        relative to the water, ``x, y, z`` north, east, down [m]). Its
+        python-control parameters are the coefficients by field name and the
+        current's ``V_c`` [m/s], ``beta_c`` [rad], ``w_c`` [m/s] (0 in still
+        water, so a run or a Monte Carlo batch can set them by ``params=``);
+        its ``block`` attribute is the :class:`Block`, for the batch engine.
+
+        A varying current (``sigma > 0``) makes its speed a fifth input
+        ``V_c`` [m/s] in place of the parameter, fed over time (e.g. from
+        ``current.speed_series(times)``).
 
     Raises
     ------
     TypeError
-        If `params` is not a Remus6DOFParameters or `name` not a str.
+        If `params` is not a Remus6DOFParameters, `name` not a str or
+        `current` not an OceanCurrent or None.
 
     See Also
     --------
@@ -487,24 +538,63 @@ def remus6dof_plant(params=None, name="remus6dof"):
     equations; the block's ``update`` is the equations alone, which
     :func:`trace_block` compiles.
 
+    A horizontal current leaves the trim (:func:`remus6dof_trim`)
+    unchanged, the same ``nu`` and attitude, and adds its velocity to the
+    trim's ground track. A vertical current changes it: the trim holds the
+    depth over ground, so the vehicle climbs through the water at ``w_c``
+    (the down component of ``J(eta) nu`` is ``-w_c``). A plant with a
+    varying current has the fifth input, which :func:`remus6dof_trim` does
+    not take: trim the plant in the mean current instead.
+
     Examples
     --------
     >>> from auv_control import remus6dof_plant
     >>> plant = remus6dof_plant()
     >>> plant.input_labels
     ['delta_r', 'delta_s', 'thrust', 'd']
-    >>> plant.nstates, plant.params["N_uudr"]
-    (12, -6.15)
+    >>> plant.nstates, plant.params["N_uudr"], plant.params["V_c"]
+    (12, -6.15, 0.0)
+
+    In MSS's mission current, 0.5 m/s toward 150° and 0.1 m/s down, a
+    vehicle at rest through the water drifts with it:
+
+    >>> import numpy as np
+    >>> from auv_control import ocean_current, simulate
+    >>> current = ocean_current(0.5, np.radians(150.0), vertical=0.1)
+    >>> drift = simulate(remus6dof_plant(current=current), 2.0,
+    ...                  params={"B": plant.params["m"] * plant.params["g"]})
+    >>> [round(float(drift.states[k][-1]), 4) for k in ("x", "y", "z")]  # m after 2 s
+    [-0.866, 0.5, 0.2]
+
+    A varying current's speed is an input (the 6-DOF solver settings of
+    :func:`simulate_remus6dof` suit longer runs):
+
+    >>> gusty = ocean_current(0.5, np.radians(150.0), time_constant=60.0, sigma=0.05, seed=4)
+    >>> varying = remus6dof_plant(current=gusty)
+    >>> varying.input_labels, "V_c" in varying.params
+    (['delta_r', 'delta_s', 'thrust', 'd', 'V_c'], False)
+    >>> t = np.linspace(0.0, 2.0, 41)
+    >>> run = simulate(varying, t, inputs={"V_c": gusty.speed_series(t)},
+    ...                params={"B": plant.params["m"] * plant.params["g"]})
+    >>> east = np.trapezoid(gusty.speed_series(t) * np.sin(gusty.direction), t)
+    >>> bool(abs(run.states["y"][-1] - east) < 1e-6)
+    True
     """
     params = check_remus6dof("params", params)
+    name = check_name("name", name)
+    current = check_current("current", current)
+    flow = {"V_c": 0.0, "beta_c": 0.0, "w_c": 0.0} if current is None else current.params()
+    varying = current is not None and current.varying
+    if varying:
+        del flow["V_c"]
     return Block(
-        check_name("name", name),
-        inputs=INPUTS,
+        name,
+        inputs=INPUTS + ("V_c",) if varying else INPUTS,
         outputs=STATES,
         states=STATES,
-        update=_equations,
-        params=params.as_dict(),
-        check=_check,
+        update=_varying_equations if varying else _equations,
+        params=params.as_dict() | flow,
+        check=_varying_check if varying else _check,
     ).nlsys()
 
 
