@@ -62,12 +62,26 @@ is shared, and CPU time depends less on its load than wall time. The process
 is pinned to one core (``sched_setaffinity``, where there is one) and BLAS to
 one thread.
 
+A third figure: the sampled (hybrid) loop, ``simulate_sampled`` with
+``engine='numpy'`` (one ``solve_ivp`` per sample interval) against
+``engine='compiled'`` (the whole sample loop in machine code,
+``simulation/_hybrid_kernel.py``): the 6-DOF under three autopilots (the
+ISMC on the heading, ``remus6dof_depth_controller``,
+``remus6dof_speed_controller``) behind two fins and the thrust actuator, at
+20 Hz for 600 s (outputs at the samples; goal: compiled under 10 s); and
+the paper's steering plant under the SMC sampled at 1 kHz for 20 s (goal:
+compiled under 1 s). The compiled engine's first call, which compiles the
+loop into an empty cache directory, is reported apart; its time is the best
+of the later calls (the cache warm). numpy runs once (it takes minutes).
+Agreement: compiled vs numpy states and outputs, max |difference| over the
+signals and times in units of each signal's largest magnitude, <= 1e-7.
+
 Run:  python benchmarks/bench_loops.py [--runs 1000] [--compare-base PATH] [--pairs 10]
       [--quick] [--out FILE]
 
-``--quick`` (for CI) runs the agreement checks on 8 runs and prints no speed
-figures. With ``--out`` the same lines are also written to FILE; the docs
-include ``docs/_static/bench_loops.txt``, written that way.
+``--quick`` (for CI) runs the agreement checks on 8 runs (the sampled loops
+on 5 s and 1 s) and prints no speed figures. With ``--out`` the same lines
+are also written to FILE; the docs include ``docs/_static/bench_loops.txt``, written that way.
 """
 
 import os
@@ -98,17 +112,24 @@ from numba import njit  # noqa: E402
 
 from auv_control import (  # noqa: E402
     Block,
+    RemusParameters,
     block_of,
     closed_loop,
     compile_loop,
     compose,
+    ismc_controller,
     remus6dof_depth_controller,
     remus6dof_heading_controller,
     remus6dof_plant,
     remus6dof_speed_controller,
     remus6dof_steering_matrices,
     remus6dof_trim,
+    rudder_actuator,
     simulate_batch,
+    simulate_sampled,
+    smc_controller,
+    steering_plant,
+    thrust_actuator,
 )
 from auv_control.blocks.trace import TracedBlock  # noqa: E402
 from auv_control.simulation import kernel as kernel_module  # noqa: E402
@@ -458,6 +479,77 @@ def compare_base(print, base, pairs, repeats):
              "inputs), not the loop the rule composes" if same and measurable["kernel"] else ""))
 
 
+# -- the sampled (hybrid) loop: numpy against compiled -----------------------------------
+SAMPLED_GOALS = {"6dof": 10.0, "smc": 1.0}  # [s], the compiled engine's goals
+SAMPLED_RELATIVE = 1e-7
+
+
+def sampled_cases(quick):
+    """name -> (label, horizon [s], simulate_sampled's arguments without engine)."""
+    limit = PLANT.params["delta_max"]
+    actuators = [rudder_actuator(name="rudder", input="delta_c", output="delta_r",
+                                 max_angle=limit),
+                 rudder_actuator(name="stern", input="delta_s_c", output="delta_s",
+                                 max_angle=limit),
+                 thrust_actuator()]
+    autopilots = [ismc_controller(RemusParameters.prestero(), u0=U_TRIM, a1=0.3, a2=0.02,
+                                  beta=0.1, eps=0.05, max_angle=limit),
+                  remus6dof_depth_controller(), remus6dof_speed_controller()]
+    six = 5.0 if quick else 600.0
+    smc = 1.0 if quick else 20.0
+    return {
+        "6dof": (f"6-DOF, ISMC + depth + speed, 3 actuators, 20 Hz, {six:g} s", six,
+                 dict(plant=PLANT, controller=autopilots, actuator=actuators,
+                      T=np.linspace(0.0, six, round(six / 0.05) + 1), period=0.05,
+                      inputs={"psi_d": 0.3, "z_d": 2.0, "u_d": U_TRIM})),
+        "smc": (f"paper's steering plant, SMC, 1 kHz, {smc:g} s", smc,
+                dict(plant=steering_plant(), controller=smc_controller(),
+                     T=np.linspace(0.0, smc, round(smc / 0.01) + 1), period=1e-3,
+                     x0=[0.0, 0.0, 1.0])),
+    }
+
+
+def sampled_section(print, check, quick, repeats):
+    """Time (unless `quick`) and check the sampled loops, numpy against compiled."""
+    print()
+    print("The sampled (hybrid) loop: simulate_sampled, engine='numpy' (solve_ivp per sample "
+          "interval) vs 'compiled'")
+    results = {}
+    for name, (label, _, kwargs) in sampled_cases(quick).items():
+        previous = os.environ.get("AUV_CONTROL_CACHE")
+        with tempfile.TemporaryDirectory() as fresh:  # the first call compiles, timed apart
+            os.environ["AUV_CONTROL_CACHE"] = fresh
+            try:
+                first, compiled = cpu(functools.partial(simulate_sampled, engine="compiled",
+                                                        **kwargs))
+            finally:
+                if previous is None:
+                    del os.environ["AUV_CONTROL_CACHE"]
+                else:
+                    os.environ["AUV_CONTROL_CACHE"] = previous
+        warm = min(cpu(functools.partial(simulate_sampled, engine="compiled", **kwargs))[0]
+                   for _ in range(1 if quick else repeats))
+        spent, numpy_result = cpu(functools.partial(simulate_sampled, engine="numpy",
+                                                    **kwargs))
+        results[name] = (label, first, warm, spent, compiled, numpy_result)
+    if not quick:
+        head = f"  {'':<58} {'numpy s':>8} {'compiled s':>10} {'first s':>8} {'x':>6}  goal"
+        print(head)
+        print("  " + "-" * (len(head) - 2))
+        for name, (label, first, warm, spent, _, _) in results.items():
+            goal = SAMPLED_GOALS[name]
+            print(f"  {label:<58} {spent:8.2f} {warm:10.3f} {first:8.1f} {spent / warm:6.0f}  "
+                  f"compiled <= {goal:g} s: {'met' if warm <= goal else 'NOT met'}")
+        print("  (CPU seconds; compiled: best of the calls after the first, the cache warm; "
+              "first: the call that compiled the loop, into an empty cache)")
+    print("  agreement, compiled vs numpy (units of each signal's largest magnitude):")
+    for name, (label, _, _, _, compiled, reference) in results.items():
+        for what in ("states", "outputs"):
+            a, b = getattr(compiled, what), getattr(reference, what)
+            check(f"{label.split(',')[0]}, {name}: {what}", relative(a[None], b[None]),
+                  SAMPLED_RELATIVE)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=1000, help="runs N (default 1000)")
@@ -553,6 +645,8 @@ def main():
 
     if args.compare_base and not quick:
         compare_base(print, Path(args.compare_base).resolve(), args.pairs, args.repeats)
+
+    sampled_section(print, check, quick, args.repeats)
 
     # -- agreement ------------------------------------------------------------------------
     print()

@@ -28,7 +28,11 @@ class _Side:
     (runs,); the plant side's ``update`` is the derivative, the controller
     side's the next state. `names` are the state names in the response
     (``'<system>_<state>'``), `shorts` each system's own; `arrays` whether the
-    functions take a batch's arrays (blocks) or run one run at a time.
+    functions take a batch's arrays (blocks) or run one run at a time; `block`
+    the side as one :class:`Block` of those functions for the compiled engine
+    to trace (its ``update`` the derivative, or the next state; the plant
+    side's range check its ``check``, not called by its ``update``), or None
+    (python-control systems, which do not trace).
     """
 
     name: str
@@ -41,6 +45,7 @@ class _Side:
     names: tuple
     shorts: tuple
     arrays: bool = True
+    block: object = None
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -120,7 +125,7 @@ def _plant_side(structure, n_actuators):
 
         shorts = tuple(s for b in blocks for s in b.states)
         return free, outlist, _Side(loop.name, loop.inputs, loop.outputs, loop.states, update,
-                           loop.outputs_of, dict(loop.params), loop.states, shorts)
+                           loop.outputs_of, dict(loop.params), loop.states, shorts, True, loop)
     systems = [s.nlsys() if isinstance(s, Block) else s for s in systems]
     system = ct.interconnect(systems, connections=internal or False, inplist=free,
                              inputs=labels, outlist=outlist, outputs=outputs,
@@ -176,8 +181,13 @@ def _controller_side(structure, controllers, arguments, period, delay):
     full = tuple(side.states) + tuple(f"{n}_{y}_d{j}" for j in lagged for n, y in buffer)
     shorts = tuple(s for m in maps for s in m.states) + tuple(
         f"{y}_d{j}" for j in lagged for _, y in buffer)
+    block = None
+    if law.arrays:
+        block = Block(name, inputs=side.inputs, outputs=side.outputs,
+                      update=law.step if full else None, output=law.output, states=full,
+                      params=dict(side.params))
     return free, outlist, _Side(name, side.inputs, side.outputs, full, law.step, law.output,
-                                dict(side.params), full, shorts, law.arrays)
+                                dict(side.params), full, shorts, law.arrays, block)
 
 
 def _sides(plant, controller, actuator, period, delay):

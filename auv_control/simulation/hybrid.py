@@ -19,8 +19,10 @@ import control as ct
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .._validation import check_names, check_real
+from .._validation import check_choice, check_names, check_real
 from ..blocks.protocol import ModelRangeError
+from ..blocks.trace import TraceError
+from ._hybrid_kernel import compile_sampled, engine_reasons, hybrid_compiled
 from ._hybrid_sides import _delays, _sides
 from .response import (
     DEFAULT_SOLVER,
@@ -36,6 +38,14 @@ from .response import (
 from .sampled import _check_period
 
 __all__ = ["simulate_sampled"]
+
+ENGINES = ("auto", "compiled", "numpy")
+
+#: The least work (runs x samples) that ``engine='auto'`` compiles: below it the numpy
+#: engine costs less than a loop's first compilation (seconds; cached on disk afterwards),
+#: as ``simulate_batch``'s AUTO_COMPILED_RUNS. The 6-DOF loop under three autopilots at
+#: 20 Hz takes some 0.1 s a sample in numpy; the paper's some 0.3 ms.
+AUTO_COMPILED_SAMPLES = 4000
 
 
 def _signal(name, value, times):
@@ -62,6 +72,32 @@ def _divergence_event(limit):
 
     event.terminal = True
     return event
+
+
+def select_engine(engine, side, ctrl, options, callables, work):
+    """The compiled sampled loop for `engine`, or None for the numpy engine.
+
+    `options` are the solver options given, `callables` the loop inputs that
+    feed the plant side as callables (evaluated between the samples: they do
+    not compile), `work` the runs times the samples. ``'auto'`` compiles when
+    `work` is at least AUTO_COMPILED_SAMPLES and nothing stands in the way;
+    an explicit ``'compiled'`` raises ValueError naming what does.
+    """
+    check_choice("engine", engine, ENGINES)
+    if engine == "numpy" or (engine == "auto" and work < AUTO_COMPILED_SAMPLES):
+        return None
+    reasons = engine_reasons(options)
+    reasons += [f"a callable {name!r}, which feeds the plant side (evaluated between the "
+                "samples; give its values on T)" for name in callables]
+    if not reasons:
+        try:
+            return compile_sampled(side, ctrl)
+        except (TraceError, ImportError) as err:
+            reasons.append(str(err))
+    if engine == "compiled":
+        raise ValueError(f"engine='compiled' cannot run this sampled loop: "
+                         f"{'; '.join(reasons)}; use engine='numpy' or 'auto'")
+    return None
 
 
 def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, options, n_runs,
@@ -97,7 +133,10 @@ def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, option
         for i, f in free:
             u[i] = f(t)
         dx = side.update(t, yv.reshape(nxp, n_runs), u, params)
-        return np.array([np.broadcast_to(v, (n_runs,)) for v in dx]).reshape(-1)
+        out = np.empty((nxp, n_runs))
+        for k, v in enumerate(dx):  # an assignment broadcasts (np.broadcast_to cost 20 %)
+            out[k] = v
+        return out.reshape(-1)
 
     def advance(t_a, t_b, last):
         """Integrate the plant side from `t_a` to `t_b` (the output times in between)."""
@@ -193,6 +232,8 @@ def _signals(given, external, times):
 def _solver(solver_options):
     options = dict(DEFAULT_SOLVER)
     options.update(solver_options)
+    if "engine" in options:
+        raise TypeError("engine is an argument of simulate_sampled itself, not a solver option")
     for key in ("t_eval", "dense_output", "events"):
         if key in options:
             raise TypeError(f"solver option {key!r} is set by simulate_sampled itself")
@@ -201,7 +242,8 @@ def _solver(solver_options):
 
 def simulate_sampled(
     plant, controller, T, *, period, delay=0, delay_time=None, psi_d=None, d=None, x0=None,
-    params=None, actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, **solver_options,
+    params=None, actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, engine="auto",
+    **solver_options,
 ):
     r"""Simulate a continuous plant under sampled controllers: the hybrid loop.
 
@@ -278,9 +320,28 @@ def simulate_sampled(
     limit : float, optional
         Divergence bound, > 0 (default 1e6, that of :func:`simulate`): the
         integration stops when a state passes it, and so does a command.
+    engine : {'auto', 'numpy', 'compiled'}, optional
+        ``'numpy'``: one ``scipy.integrate.solve_ivp`` per sample interval,
+        the blocks' numpy equations; every system and solver option.
+        ``'compiled'``: the plant side and the controller side traced
+        (:func:`trace_block`) and the whole sample loop compiled with numba
+        (cached on disk), the plant side integrated over each interval by
+        an RK45 that takes ``solve_ivp``'s steps, so the results agree with
+        ``'numpy'``'s to rounding (~1e-9 and below); needs numba, blocks
+        (not python-control systems) whose equations trace, solver options
+        among ``rtol``, ``atol``, ``max_step`` and ``method='RK45'``, and no
+        callable loop input that feeds the plant side (a disturbance ``d``:
+        give its values on `T`; references, read at the samples, may be
+        callables); the plant's range check runs on the output times after
+        the run. ``'auto'`` (default): compiled when all of that holds and
+        the loop has at least 4,000 samples (below, numpy costs less than a
+        first compilation, some seconds to a minute), else numpy. An
+        explicit ``'compiled'`` that cannot run raises ValueError naming why.
     **solver_options
         Passed to ``solve_ivp`` on each interval; defaults ``method='RK45'``,
-        ``rtol=1e-7``, ``atol=1e-9`` (those of :func:`simulate`).
+        ``rtol=1e-7``, ``atol=1e-9`` (those of :func:`simulate`). The
+        compiled engine takes ``rtol``, ``atol`` and ``max_step`` [s] only
+        (and ``method='RK45'``).
 
     Returns
     -------
@@ -316,8 +377,9 @@ def simulate_sampled(
         `delay_time` is negative or given with `delay`, a discrete
         controller's ``dt`` differs from `period` (the message names the
         argument, its ``dt`` and the period), the parts do not join by the
-        rule of :func:`closed_loop` (its messages), an input is unknown, or
-        `x0` / `params` are invalid.
+        rule of :func:`closed_loop` (its messages), an input is unknown,
+        `x0` / `params` are invalid, `engine` is not one of its choices, or
+        ``engine='compiled'`` cannot run the loop (the message names why).
     SimulationError
         If the integration fails or the state becomes non-finite.
 
@@ -364,7 +426,8 @@ def simulate_sampled(
     limit = check_real("limit", limit, positive=True)
     times = _time_vector(T)
     side, ctrl, wiring = _sides(plant, controller, actuator, period, delay)
-    signals = _signals(given_inputs(psi_d, d, inputs), wiring.inputs, times)
+    given = given_inputs(psi_d, d, inputs)
+    signals = _signals(given, wiring.inputs, times)
 
     names = side.names + ctrl.names
     shorts = side.shorts + ctrl.shorts
@@ -378,10 +441,24 @@ def simulate_sampled(
     options = _solver(solver_options)
 
     nxp = len(side.states)
-    states, held, cstates, cinputs, samples, _ = _hybrid(
-        side, ctrl, wiring, times, period, signals, state0[:nxp], state0[nxp:], run_params,
-        options, 1, limit, offset=offset,
-    )
+    samples = _sample_times(times[0], times[-1], period)
+    plant_fed = set(wiring.side_free.values())
+    kernel = select_engine(engine, side, ctrl, solver_options,
+                           [k for k in plant_fed if callable(given.get(k))], samples.size)
+    if kernel is None:
+        states, held, cstates, cinputs, samples, _ = _hybrid(
+            side, ctrl, wiring, times, period, signals, state0[:nxp], state0[nxp:],
+            run_params, options, 1, limit, offset=offset,
+        )
+    else:
+        columns = {}
+        for name in plant_fed:  # numbers, or values on T (a table on the output times)
+            values = _input_signal(name, given.get(name, 0.0), times)
+            columns[name] = float(values[0]) if np.ptp(values) == 0 else ("table", values)
+        states, held, cstates, cinputs, samples, _ = hybrid_compiled(
+            kernel, side, ctrl, wiring, times, samples, signals, columns, state0[:nxp],
+            state0[nxp:], run_params, options, 1, limit, offset=offset,
+        )
     states, held, cstates, cinputs = states[:, 0], held[:, 0], cstates[:, 0], cinputs[:, 0]
     return _response(side, ctrl, wiring, times, signals, states, held, cstates, cinputs,
                      samples, run_params, period, delay, offset)

@@ -99,6 +99,148 @@ def compiled_available():
     return True
 
 
+def _rk45(rhs, jit, inline=True):
+    """scipy's ``RK45`` for the right-hand side ``rhs(t, y, out, args)``, as jitted parts.
+
+    `args` is a tuple passed through to `rhs` unchanged (a kernel's inputs and
+    parameters). Returns ``(first_step, step, dense_coefficients, dense)``:
+
+    - ``first_step(t, y, f, t_bound, rtol, atol, max_step, work, scale, err, y_tmp, args)``:
+      scipy's ``select_initial_step`` from ``f = rhs(t, y)``, with one more
+      evaluation (into `work`); the first step's size;
+    - ``step(t, y, f, h_abs, t_bound, rtol, atol, max_step, K, y_new, y_tmp, scale, err,
+      args)``: scipy's ``RungeKutta._step_impl``, the Dormand-Prince pair, its
+      error norm and step-size control, repeated until a step is accepted:
+      ``(ok, t_new, h, h_abs, calls)``, the step ``y -> y_new`` over ``h`` to
+      ``t_new`` (``K[6]`` the derivative there), the next step's size and the
+      evaluations made; ``ok`` False if the step became too small (or not a
+      number);
+    - ``dense_coefficients(K, Q)``: scipy's ``RkDenseOutput``, ``Q = K^T P``,
+      once per step;
+    - ``dense(x, h, y, Q, out)``: the dense output at ``t + x h`` of the step
+      from ``y`` at ``t``.
+
+    With `inline` (default) ``step`` and ``dense`` are inlined into their
+    callers by numba (faster for a small loop, slower to compile).
+
+    Both integrators of the package (:func:`_integrator`, the continuous
+    loop's, and ``_hybrid_kernel``'s, the sampled loop's) step with these.
+    """
+
+    @jit
+    def norm(x):
+        s = 0.0
+        for k in range(x.size):
+            s += x[k] * x[k]
+        return np.sqrt(s) / np.sqrt(x.size)
+
+    @jit
+    def first_step(t, y, f, t_bound, rtol, atol, max_step, work, scale, err, y_tmp, args):
+        # scipy.integrate._ivp.common.select_initial_step
+        nx = y.size
+        interval = abs(t_bound - t)
+        for k in range(nx):
+            scale[k] = atol + abs(y[k]) * rtol
+            err[k] = y[k] / scale[k]
+        d0 = norm(err)
+        for k in range(nx):
+            err[k] = f[k] / scale[k]
+        d1 = norm(err)
+        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        h0 = min(h0, interval)
+        for k in range(nx):
+            y_tmp[k] = y[k] + h0 * f[k]
+        rhs(t + h0, y_tmp, work, args)
+        for k in range(nx):
+            err[k] = (work[k] - f[k]) / scale[k]
+        d2 = norm(err) / h0
+        if d1 <= 1e-15 and d2 <= 1e-15:
+            h1 = max(1e-6, h0 * 1e-3)
+        else:
+            h1 = (0.01 / max(d1, d2)) ** (1 / 5)
+        return min(100 * h0, h1, interval, max_step)
+
+    @functools.partial(jit, inline="always" if inline else "never")
+    def step(t, y, f, h_abs, t_bound, rtol, atol, max_step, K, y_new, y_tmp, scale, err, args):
+        # scipy.integrate._ivp.rk.RungeKutta._step_impl
+        nx = y.size
+        calls = 0
+        min_step = 10 * abs(np.nextafter(t, np.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+        elif h_abs < min_step:
+            h_abs = min_step
+        accepted = rejected = False
+        t_new = h = 0.0
+        while not accepted:
+            if not h_abs >= min_step:  # too small, or not a number
+                return False, t, h, h_abs, calls
+            t_new = t + h_abs
+            if t_new - t_bound > 0:
+                t_new = t_bound
+            h = t_new - t
+            h_abs = abs(h)
+            K[0, :] = f
+            for s in range(1, 6):
+                for k in range(nx):
+                    dy = 0.0
+                    for m in range(s):
+                        dy += K[m, k] * _A[s, m]
+                    y_tmp[k] = y[k] + dy * h
+                rhs(t + _C[s] * h, y_tmp, K[s], args)
+            for k in range(nx):
+                dy = 0.0
+                for m in range(6):
+                    dy += K[m, k] * _B[m]
+                y_new[k] = y[k] + h * dy
+            rhs(t + h, y_new, K[6], args)
+            calls += 6
+            for k in range(nx):
+                scale[k] = atol + max(abs(y[k]), abs(y_new[k])) * rtol
+                e = 0.0
+                for m in range(7):
+                    e += K[m, k] * _E[m]
+                err[k] = e * h / scale[k]
+            error_norm = norm(err)
+            if error_norm < 1:
+                if error_norm == 0:
+                    factor = _MAX_FACTOR
+                else:
+                    factor = min(_MAX_FACTOR, _SAFETY * error_norm ** _EXPONENT)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                accepted = True
+            elif error_norm >= 1:
+                h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm ** _EXPONENT)
+                rejected = True
+            else:  # not a number: the step left the finite
+                h_abs *= _MIN_FACTOR
+                rejected = True
+        return True, t_new, h, h_abs, calls
+
+    @jit
+    def dense_coefficients(K, Q):
+        # scipy's RkDenseOutput: Q = K^T P, once per step
+        for k in range(Q.shape[0]):
+            for m in range(4):
+                q = 0.0
+                for s in range(7):
+                    q += K[s, k] * _P[s, m]
+                Q[k, m] = q
+
+    @functools.partial(jit, inline="always" if inline else "never")
+    def dense(x, h, y, Q, out):
+        for k in range(y.size):
+            acc, p = 0.0, 1.0
+            for m in range(4):
+                p *= x
+                acc += Q[k, m] * p
+            out[k] = h * acc + y[k]
+
+    return first_step, step, dense_coefficients, dense
+
+
 def _integrator(update, output, njit, module, table=False):
     """The per-run RK45 loop over a batch, calling the compiled `update` and `output`.
 
@@ -109,7 +251,8 @@ def _integrator(update, output, njit, module, table=False):
     alone: the table's code is left out of the machine code, not skipped at run
     time (kept in, the interpolation cost the paper's loop about half its speed,
     measured by ``benchmarks/bench_loops.py``), and the table arguments are not
-    read. With `table`, the table must have at least two times.
+    read. With `table`, the table must have at least two times. The steps are
+    those of :func:`_rk45`.
     """
 
     def jit(function, **options):
@@ -141,16 +284,12 @@ def _integrator(update, output, njit, module, table=False):
     inputs = tabled if table else constants
 
     @functools.partial(jit, inline="always")
-    def rhs(t, y, out, u, i, uc, ua, uw, tu, uv, at, pv):
+    def rhs(t, y, out, args):
+        u, i, uc, ua, uw, tu, uv, at, pv = args
         inputs(t, u, i, uc, ua, uw, tu, uv, at)
         update(t, y, u, pv[i], out)
 
-    @jit
-    def norm(x):
-        s = 0.0
-        for k in range(x.size):
-            s += x[k] * x[k]
-        return np.sqrt(s) / np.sqrt(x.size)
+    first_step, step, dense_coefficients, dense = _rk45(rhs, jit)
 
     def run(times, x0s, pv, uc, ua, uw, tu, uv, rtol, atol, max_step, limit, states, outputs,
             nfev, status, stop):
@@ -164,113 +303,34 @@ def _integrator(update, output, njit, module, table=False):
         at = np.zeros(1, dtype=np.int64)  # the table's interval of the last input time
         y_out, y_at = np.empty(outputs.shape[1]), np.empty(nx)
         for i in range(n_runs):
+            args = (u, i, uc, ua, uw, tu, uv, at, pv)
             calls = 0
             t = t0
             y[:] = x0s[i]
             at[0] = 0
-            rhs(t, y, f, u, i, uc, ua, uw, tu, uv, at, pv)
-            calls += 1
-            # scipy.integrate._ivp.common.select_initial_step
-            interval = abs(t_bound - t0)
-            for k in range(nx):
-                scale[k] = atol + abs(y[k]) * rtol
-                err[k] = y[k] / scale[k]
-            d0 = norm(err)
-            for k in range(nx):
-                err[k] = f[k] / scale[k]
-            d1 = norm(err)
-            h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-            h0 = min(h0, interval)
-            for k in range(nx):
-                y_tmp[k] = y[k] + h0 * f[k]
-            rhs(t + h0, y_tmp, K[1], u, i, uc, ua, uw, tu, uv, at, pv)
-            calls += 1
-            for k in range(nx):
-                err[k] = (K[1, k] - f[k]) / scale[k]
-            d2 = norm(err) / h0
-            if d1 <= 1e-15 and d2 <= 1e-15:
-                h1 = max(1e-6, h0 * 1e-3)
-            else:
-                h1 = (0.01 / max(d1, d2)) ** (1 / 5)
-            h_abs = min(100 * h0, h1, interval, max_step)
+            rhs(t, y, f, args)
+            h_abs = first_step(t, y, f, t_bound, rtol, atol, max_step, K[1], scale, err, y_tmp,
+                               args)
+            calls += 2
 
             j = 0
             t_end = t
             state = FINISHED
             while t != t_bound:
-                # scipy.integrate._ivp.rk.RungeKutta._step_impl
-                min_step = 10 * abs(np.nextafter(t, np.inf) - t)
-                if h_abs > max_step:
-                    h_abs = max_step
-                elif h_abs < min_step:
-                    h_abs = min_step
-                accepted = rejected = False
-                while not accepted:
-                    if not h_abs >= min_step:  # too small, or not a number
-                        state = TOO_SMALL_STEP
-                        break
-                    t_new = t + h_abs
-                    if t_new - t_bound > 0:
-                        t_new = t_bound
-                    h = t_new - t
-                    h_abs = abs(h)
-                    K[0, :] = f
-                    for s in range(1, 6):
-                        for k in range(nx):
-                            dy = 0.0
-                            for m in range(s):
-                                dy += K[m, k] * _A[s, m]
-                            y_tmp[k] = y[k] + dy * h
-                        rhs(t + _C[s] * h, y_tmp, K[s], u, i, uc, ua, uw, tu, uv, at, pv)
-                    for k in range(nx):
-                        dy = 0.0
-                        for m in range(6):
-                            dy += K[m, k] * _B[m]
-                        y_new[k] = y[k] + h * dy
-                    rhs(t + h, y_new, K[6], u, i, uc, ua, uw, tu, uv, at, pv)
-                    calls += 6
-                    for k in range(nx):
-                        scale[k] = atol + max(abs(y[k]), abs(y_new[k])) * rtol
-                        e = 0.0
-                        for m in range(7):
-                            e += K[m, k] * _E[m]
-                        err[k] = e * h / scale[k]
-                    error_norm = norm(err)
-                    if error_norm < 1:
-                        if error_norm == 0:
-                            factor = _MAX_FACTOR
-                        else:
-                            factor = min(_MAX_FACTOR, _SAFETY * error_norm ** _EXPONENT)
-                        if rejected:
-                            factor = min(1.0, factor)
-                        h_abs *= factor
-                        accepted = True
-                    elif error_norm >= 1:
-                        h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm ** _EXPONENT)
-                        rejected = True
-                    else:  # not a number: the step left the finite
-                        h_abs *= _MIN_FACTOR
-                        rejected = True
-                if state != FINISHED:
+                ok, t_new, h, h_abs, made = step(t, y, f, h_abs, t_bound, rtol, atol, max_step,
+                                                 K, y_new, y_tmp, scale, err, args)
+                calls += made
+                if not ok:
+                    state = TOO_SMALL_STEP
                     break
-                # Dense output (scipy's RkDenseOutput, Q = K^T P once per step) at the
-                # output times in (t, t_new]; each point's states and outputs checked
-                # against the bound there, as the numpy engine checks them afterwards.
+                # Dense output at the output times in (t, t_new]; each point's states and
+                # outputs checked against the bound there, as the numpy engine checks them
+                # afterwards.
                 if j < nt and times[j] <= t_new:
-                    for k in range(nx):
-                        for m in range(4):
-                            q = 0.0
-                            for s in range(7):
-                                q += K[s, k] * _P[s, m]
-                            Q[k, m] = q
+                    dense_coefficients(K, Q)
                 while j < nt and times[j] <= t_new:
-                    x = (times[j] - t) / h
-                    for k in range(nx):
-                        acc, p = 0.0, 1.0
-                        for m in range(4):
-                            p *= x
-                            acc += Q[k, m] * p
-                        y_at[k] = states[i, k, j] = h * acc + y[k]
+                    dense((times[j] - t) / h, h, y, Q, y_at)
+                    states[i, :, j] = y_at
                     inputs(times[j], u, i, uc, ua, uw, tu, uv, at)
                     output(times[j], y_at, u, pv[i], y_out)
                     outputs[i, :, j] = y_out
@@ -560,25 +620,35 @@ def compile_loop(block):
 
 def _load(traced, table):
     """``(integrate, path)`` of the traced loop's module (with or without the table)."""
+    module = load_source(_module_source(traced, table), "loop", (__file__,))
+    return module.integrate, pathlib.Path(module.__file__)
+
+
+def load_source(source, prefix, files=()):
+    """Import the generated module `source` from the cache directory (written once).
+
+    Its name hashes `source`, the text of `files` (the modules its machine code
+    comes from), numba's and numpy's versions; `prefix` starts the file's name.
+    Shared with the sampled loop's kernel (``_hybrid_kernel.py``).
+    """
     import numba
 
-    source = _module_source(traced, table)
     digest = hashlib.sha256(
-        "\0".join([source, pathlib.Path(__file__).read_text(), numba.__version__,
+        "\0".join([source, *(pathlib.Path(f).read_text() for f in files), numba.__version__,
                    np.__version__]).encode()
     ).hexdigest()[:20]
-    if digest in _LOADED:
-        return _LOADED[digest]
+    if (prefix, digest) in _LOADED:
+        return _LOADED[prefix, digest]
     directory = _cache_dir()
-    path = directory / f"loop_{digest}.py"
+    path = directory / f"{prefix}_{digest}.py"
     if not path.exists():  # written once: numba's cache keys on the file's time stamp
-        temporary = directory / f".loop_{digest}.{os.getpid()}.tmp"
+        temporary = directory / f".{prefix}_{digest}.{os.getpid()}.tmp"
         temporary.write_text(source)
         os.replace(temporary, path)
-    name = f"auv_control_kernel_{digest}"
+    name = f"auv_control_{'kernel' if prefix == 'loop' else prefix}_{digest}"
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)
-    _LOADED[digest] = (module.integrate, path)
-    return _LOADED[digest]
+    _LOADED[prefix, digest] = module
+    return module

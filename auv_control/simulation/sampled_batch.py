@@ -11,8 +11,9 @@ from .._validation import check_names, check_real
 from ..blocks.loop_rule import as_parts
 from ..blocks.protocol import block_of
 from ._batch_result import BatchResult, SampledBatchResult
+from ._hybrid_kernel import hybrid_compiled
 from ._hybrid_sides import _arguments, _delays, _sides
-from .hybrid import _held, _hybrid, _in_force, _solver
+from .hybrid import _held, _hybrid, _in_force, _sample_times, _solver, select_engine
 from .response import (
     DIVERGENCE_LIMIT,
     SimulationError,
@@ -40,7 +41,8 @@ def _runs(name, value):
 
 def simulate_sampled_batch(
     plant, controller, T, *, period, delay=0, delay_time=None, psi_d=None, d=None, x0=None,
-    params=None, actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, **solver_options,
+    params=None, actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, engine="auto",
+    **solver_options,
 ):
     r"""Simulate ``N`` sampled loops at once: the batched hybrid loop, over blocks.
 
@@ -89,18 +91,33 @@ def simulate_sampled_batch(
         Any other loop input by name (``'z_d'``, ...), as `psi_d`.
     limit : float, optional
         Divergence bound, > 0 (default 1e6), as :func:`simulate_sampled`.
+    engine : {'auto', 'numpy', 'compiled'}, optional
+        ``'numpy'``: the ``N`` runs as one flat state, one ``solve_ivp`` per
+        sample interval. ``'compiled'``: every run on its own in machine code
+        (the sample loop and an RK45 that takes ``solve_ivp``'s steps), as
+        :func:`simulate_sampled`'s ``engine='compiled'``, with its
+        conditions (numba, traceable blocks, ``rtol``/``atol``/``max_step``
+        only, no callable input feeding the plant side); run ``i`` then
+        agrees with :func:`simulate_sampled` of run ``i`` to rounding.
+        ``'auto'`` (default): compiled when those hold and ``N`` times the
+        samples is at least 4,000, else numpy. The result's ``engine`` says
+        which ran; an explicit ``'compiled'`` that cannot run raises
+        ValueError naming why.
     **solver_options
         Passed to ``solve_ivp``; ``rtol`` and ``atol`` are meant per run
-        (divided by ``sqrt(N)`` for the batch, as :func:`simulate_batch`'s
-        ``'per-run'`` tolerance).
+        (divided by ``sqrt(N)`` for the numpy engine's flat state, as
+        :func:`simulate_batch`'s ``'per-run'`` tolerance; the compiled engine
+        integrates each run with them as given).
 
     Returns
     -------
     SampledBatchResult
         A :class:`BatchResult` (``time``, ``states`` of the plant side, the
         loop's ``outputs`` by name, ``res.psi``, ``to_response()``,
-        ``plot()``) with the samples: ``sample_time``, ``commands``,
-        ``command_labels``, ``period``, ``delay``, ``delay_time``.
+        ``plot()``, ``engine``) with the samples: ``sample_time``,
+        ``commands``, ``command_labels``, ``period``, ``delay``,
+        ``delay_time``. ``nfev``: summed over the solves (numpy), or the
+        most any one run needed (compiled).
 
     Raises
     ------
@@ -110,8 +127,9 @@ def simulate_sampled_batch(
         runs it), or an argument has the wrong type.
     ValueError
         If `period`, `delay`, `delay_time`, `x0`, `params` or `inputs` is invalid, the
-        parts do not join (the messages of :func:`closed_loop`), or per-run
-        arguments disagree on ``N``.
+        parts do not join (the messages of :func:`closed_loop`), per-run
+        arguments disagree on ``N``, `engine` is not one of its choices, or
+        ``engine='compiled'`` cannot run the loop (the message names why).
     SimulationError
         If a run diverges; it names the run.
 
@@ -191,21 +209,40 @@ def simulate_sampled_batch(
         value = given.get(name, 0.0)
         signals[name] = value if callable(value) else (lambda t, v=value: v)
     run_params = {**accepted, **run_values}
+    options = _solver(solver_options)
+    plant_fed = set(wiring.side_free.values())
+    samples = _sample_times(times[0], times[-1], period)
+    kernel = select_engine(engine, side, ctrl, solver_options,
+                           [k for k in plant_fed if callable(given.get(k))],
+                           n_runs * samples.size)
+    columns = None if kernel is None else {k: given.get(k, 0.0) for k in plant_fed}
     result, _ = _batch_run(side, ctrl, wiring, controller_name, times, period, delay, signals,
-                           state0.T, run_params, _solver(solver_options), limit, n_runs,
-                           offset=offset)
+                           state0.T, run_params, options, limit, n_runs, offset=offset,
+                           kernel=kernel, columns=columns)
     return result
 
 
 def _batch_run(side, ctrl, wiring, controller_name, times, period, delay, signals, state0,
-               run_params, options, limit, n_runs, per_run=True, first=None, offset=0.0):
+               run_params, options, limit, n_runs, per_run=True, first=None, offset=0.0,
+               kernel=None, columns=None):
     """The batched hybrid loop from checked arguments (`state0` of shape (nx, N)):
-    the result (of the controller `controller_name`) and the controller's states on `times`."""
+    the result (of the controller `controller_name`) and the controller's states on `times`.
+
+    With `kernel` (a compiled sampled loop), the compiled engine runs it, the
+    plant side's free inputs given by `columns` (a number or an array (N,) each).
+    """
     nxp = len(side.states)
-    states, held, cstates, _, samples, nfev = _hybrid(
-        side, ctrl, wiring, times, period, signals, state0[:nxp], state0[nxp:], run_params,
-        options, n_runs, limit, per_run, first, offset,
-    )
+    if kernel is None:
+        states, held, cstates, _, samples, nfev = _hybrid(
+            side, ctrl, wiring, times, period, signals, state0[:nxp], state0[nxp:],
+            run_params, options, n_runs, limit, per_run, first, offset,
+        )
+    else:
+        states, held, cstates, _, samples, nfev = hybrid_compiled(
+            kernel, side, ctrl, wiring, times, _sample_times(times[0], times[-1], period),
+            signals, columns, state0[:nxp], state0[nxp:], run_params, options, n_runs, limit,
+            first, offset, record_inputs=False,
+        )
     commands = _held(held, _in_force(samples, times, offset))  # (ny, N, n_t)
     plant_u = [None] * len(side.inputs)
     for i, j in wiring.drives.items():
@@ -235,6 +272,7 @@ def _batch_run(side, ctrl, wiring, controller_name, times, period, delay, signal
         state_labels=side.names, controller=controller_name, nfev=nfev, sample_time=samples,
         commands=held.transpose(1, 0, 2), command_labels=tuple(ctrl.outputs), period=period,
         delay=delay, delay_time=delay * period + offset,
+        engine="numpy" if kernel is None else "compiled",
     )
     return result, cstates[:, :, _in_force(samples, times)].transpose(1, 0, 2)
 
