@@ -234,6 +234,39 @@ def test_ilos_in_a_cross_current_drives_the_offset_to_zero():
     np.testing.assert_allclose(kappa * _final(loop, resp)["los_y_int"], offset, rtol=1e-3)
 
 
+def test_earth_frame_integral_is_the_path_one_on_a_leg_and_turns_with_the_path():
+    points = [[0.0, 0.0], [300.0, 0.0], [300.0, 50.0], [0.0, 50.0]]  # north, east, south
+    kappa = 0.4
+    path = los_guidance(points, DELTA, integral_gain=kappa)
+    earth = los_guidance(points, DELTA, integral_gain=kappa, integral_frame="earth")
+    assert earth.state_labels == ["leg", "w_n", "w_e"]
+    # On leg 0 (north, starboard normal east) y_int is w_e: the same outputs and rates.
+    position = [40.0, 3.0]
+    np.testing.assert_allclose(earth.output(0.0, [0.0, 7.0, 2.0], position),
+                               path.output(0.0, [0.0, 2.0], position), rtol=1e-14)
+    rate = path.dynamics(0.0, [0.0, 2.0], position)
+    np.testing.assert_allclose(earth.dynamics(0.0, [0.0, 7.0, 2.0], position),
+                               [rate[0], 0.0, rate[1]], rtol=1e-14, atol=0.0)
+    # On leg 2 (south, normal west) the same vector gives y_int = -w_e: what an east current
+    # needs there, kappa y_int = -Delta V / sqrt(U^2 - V^2), is the leg-0 value turned.
+    psi_d = earth.output(0.0, [2.0, 7.0, 2.0], [150.0, 50.0])[0]
+    np.testing.assert_allclose(psi_d, np.pi - np.arctan(kappa * -2.0 / DELTA), rtol=1e-14)
+    # Flown in an east current, the earth-frame integral settles on the north leg and the
+    # south leg then starts compensated: its largest cross-track error after the turn is
+    # smaller than the path frame's, which has to reverse its integral.
+    current = 0.3
+    worst = {}
+    for frame in ("path", "earth"):
+        guide = los_guidance(points, DELTA, integral_gain=kappa, integral_frame=frame)
+        loop, resp = _fly(_vehicle((0.0, current)), guide, np.arange(0.0, 450.0, 0.5))
+        on_last = (resp.outputs["leg"] == 2) & (resp.time > resp.time[
+            np.argmax(resp.outputs["leg"] == 2)] + 40.0)
+        worst[frame] = np.max(np.abs(resp.outputs["y_e"][on_last]))
+    assert worst["earth"] < 0.2 * worst["path"]
+    with pytest.raises(ValueError, match="integral_frame must be 'path' or 'earth', got 'ned'"):
+        los_guidance(points, DELTA, integral_gain=kappa, integral_frame="ned")
+
+
 # -- ALOS ---------------------------------------------------------------------------
 
 

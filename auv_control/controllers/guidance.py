@@ -243,7 +243,7 @@ def _check_heading(value):
 
 
 def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, switch_rate=1.0,
-                 initial_heading=None, name="los"):
+                 initial_heading=None, integral_frame="path", name="los"):
     r"""Build a LOS (or integral LOS) guidance block for straight legs between waypoints.
 
     Parameters
@@ -255,8 +255,9 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
         Look-ahead distance :math:`\Delta` [m], > 0 (typically 5-20 m for a
         1.6 m vehicle; MSS's REMUS mission uses 20 m).
     integral_gain : float, optional
-        The integral LOS gain :math:`\kappa` [-], >= 0 (Børhaug et al. 2008).
-        Default 0: pure LOS, without the ``y_int`` state.
+        The integral LOS gain :math:`\kappa` [m/s], >= 0 (Børhaug et al.
+        2008; :func:`ilos_gain` gives the one that damps the cross-track
+        error critically). Default 0: pure LOS, without the integral.
     switch_radius : float, optional
         Switching radius :math:`R` [m], > 0 and smaller than every leg's
         length (default 5, MSS's): leg ``k`` is left when the along-track
@@ -272,6 +273,17 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
         are shifted by a multiple of :math:`2\pi` to the branch within
         :math:`\pi` of it, so the first turn is the short one. Default None:
         the first leg's angle in :math:`(-\pi, \pi]`.
+    integral_frame : {'path', 'earth'}, optional
+        Where the integral lives (with ``integral_gain > 0``). ``'path'``
+        (default): Børhaug et al.'s one state ``y_int`` [s], which carries
+        over a switch unchanged. ``'earth'``: two states ``w_n``, ``w_e``
+        [s], a vector in the north-east plane whose component along the
+        active leg's starboard normal :math:`n_k` is the integral,
+        :math:`y_{int} = n_k \cdot w`, :math:`\dot w = n_k \dot y_{int}` (see
+        Notes): on one leg the same law, but across a switch the integral
+        turns with the path, so a current's cross component is already
+        compensated on a reversed leg (its sign flips with :math:`n_k`) and
+        on a leg along the current (where it is zero).
     name : str, optional
         System name (default ``'los'``).
 
@@ -282,7 +294,8 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
         (desired heading [rad], unwrapped), ``y_e`` (cross-track error [m],
         positive to starboard of the path) and ``leg`` (index of the active
         leg, 0 to ``n - 2``, as a float). States ``leg`` and, when
-        ``integral_gain > 0``, ``y_int`` [m]. Parameters ``los_lookahead``,
+        ``integral_gain > 0``, ``y_int`` [s] (or ``w_n``, ``w_e`` [s] in the
+        earth frame). Parameters ``los_lookahead``,
         ``los_switch_rate`` and, with the integral, ``los_kappa``. The outputs
         depend on the inputs directly (feedthrough); its ``block`` attribute
         is the :class:`Block`.
@@ -315,7 +328,17 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
     reference can take it through :func:`reference_model`. The integral
     carries over a switch (as MSS's ``ILOSpsi.m``): on a leg whose
     direction differs the current's cross component differs too, and the
-    integral settles again.
+    integral settles again. In the earth frame the integral is the vector
+    :math:`w`, :math:`y_{int} = n_k \cdot w` with the starboard normal
+    :math:`n_k = (-\sin\pi_h, \cos\pi_h)` of the active leg and
+    :math:`\dot w = n_k\,\Delta y_e / (\Delta^2 + (y_e + \kappa y_{int})^2)`;
+    on a leg, :math:`\dot y_{int} = n_k \cdot \dot w` is Børhaug et al.'s law
+    (:math:`|n_k| = 1`), so their analysis holds leg by leg; at a switch
+    :math:`y_{int}` becomes the new leg's component of :math:`w`. What the
+    current needs on a leg, :math:`\kappa y_{int} = \Delta V_\perp/\sqrt{U^2 -
+    V_\perp^2}` with :math:`V_\perp = n_k \cdot v_c`, is odd in :math:`n_k`: exact
+    on reversed and parallel legs, approximate (then settled by the integral)
+    on others. (An extension of this package's, not in the reference.)
 
     References
     ----------
@@ -352,7 +375,10 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
     radius = _check_switch_radius(switch_radius, path.table["length_h"])
     rate = check_real("switch_rate", switch_rate, positive=True)
     check_name("name", name)
+    if integral_frame not in ("path", "earth"):
+        raise ValueError(f"integral_frame must be 'path' or 'earth', got {integral_frame!r}")
     integral = kappa > 0
+    earth = integral and integral_frame == "earth"
 
     def guide(x, u, p):
         leg, (north, east) = x[0], u
@@ -362,19 +388,25 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
 
         active = path.active(leg, to_go, radius)
         y_e = _horizontal(path, active, north, east)[1]
-        steer = y_e + p["los_kappa"] * x[1] if integral else y_e
-        return leg, active, y_e, steer
+        if earth:  # the starboard normal (-sin, cos) of the active leg, dotted with w
+            normal = (-path.pick(active, "sin_h"), path.pick(active, "cos_h"))
+            y_int = normal[0] * x[1] + normal[1] * x[2]
+        else:
+            normal, y_int = None, x[1] if integral else 0.0
+        steer = y_e + p["los_kappa"] * y_int if integral else y_e
+        return leg, active, y_e, steer, normal
 
     def update(t, x, u, p):
-        leg, active, y_e, steer = guide(x, u, p)
+        leg, active, y_e, steer, normal = guide(x, u, p)
         derivatives = [p["los_switch_rate"] * (active - leg)]
         if integral:
             delta = p["los_lookahead"]
-            derivatives.append(delta * y_e / (delta**2 + steer**2))
+            rate_int = delta * y_e / (delta**2 + steer**2)
+            derivatives += [normal[0] * rate_int, normal[1] * rate_int] if earth else [rate_int]
         return derivatives
 
     def output(t, x, u, p):
-        leg, active, y_e, steer = guide(x, u, p)
+        leg, active, y_e, steer, _ = guide(x, u, p)
         psi_d = path.pick(active, "angle_h") - np.arctan(steer / p["los_lookahead"])
         return [psi_d, y_e, active]
 
@@ -385,7 +417,7 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
         name,
         inputs=["x", "y"],
         outputs=["psi_d", "y_e", "leg"],
-        states=["leg", "y_int"] if integral else ["leg"],
+        states=["leg", *(("w_n", "w_e") if earth else ("y_int",) if integral else ())],
         update=update,
         output=output,
         params=params,
