@@ -23,9 +23,18 @@ __all__: list[str] = []
 
 
 def _commands():
-    from . import analyze, compare, montecarlo, remus, remus6dof, reproduce, sampled
+    from . import (
+        analyze,
+        compare,
+        mission,
+        montecarlo,
+        remus,
+        remus6dof,
+        reproduce,
+        sampled,
+    )
 
-    return (reproduce, montecarlo, analyze, remus, remus6dof, compare, sampled)
+    return (reproduce, montecarlo, analyze, remus, remus6dof, mission, compare, sampled)
 
 
 def build_parser():

@@ -11,6 +11,7 @@ _MODULES = (
     "sampled",
     "remus6dof",
     "compare",
+    "mission",
 )
 
 __all__ = public_names(__name__, _MODULES, globals())

@@ -6,7 +6,8 @@ reproduction and its report (``reproduce``) and the Monte Carlo study
 (``montecarlo``). The REMUS 100 heading steps through a real rudder
 (``remus``); whether that design holds on the 6-DOF vehicle (``remus6dof``,
 its numbers in ``remus6dof_metrics``); every heading controller on the same
-scenarios (``compare``). The files a study writes (``output``).
+scenarios (``compare``). A mission: waypoint guidance and three autopilots on the
+6-DOF (``mission``, its numbers in ``mission_metrics``). The files a study writes (``output``).
 """
 
 from .._namespace import public_names
@@ -24,6 +25,8 @@ _MODULES = (
     "remus6dof",
     "remus6dof_metrics",
     "compare",
+    "mission",
+    "mission_metrics",
 )
 
 __all__ = public_names(__name__, _MODULES, globals())

@@ -1,0 +1,110 @@
+"""Figures of a mission: the plan view, and the signals against their references and limits."""
+
+import numpy as np
+
+from .style import COLOURS, STYLE
+
+__all__ = ["plot_mission"]
+
+
+def _plan(ax, result):
+    s, parts = result.signals, result.parts
+    points = parts.waypoints
+    ax.plot(points[:, 1], points[:, 0], "--", color="0.5", lw=1.2, label="path")
+    ax.plot(points[:, 1], points[:, 0], "o", color="0.3", ms=4, label="waypoints")
+    for north, east in points[1:, :2]:
+        ax.add_patch(_circle(east, north, parts.switch_radius))
+    ax.plot(s["y"], s["x"], color=COLOURS[0], label="vehicle")
+    ax.plot(s["y"][0], s["x"][0], ">", color=COLOURS[0], ms=7)
+    current = parts.current
+    if current is not None and current.speed > 0:
+        north, east, _ = current.velocity_ned
+        span = max(np.ptp(points[:, 0]), np.ptp(points[:, 1]), 1.0)
+        scale = 0.15 * span / current.speed
+        x0, y0 = points[:, 1].min(), points[:, 0].max() + 0.12 * span
+        ax.annotate("", xy=(x0 + scale * east, y0 + scale * north), xytext=(x0, y0),
+                    arrowprops={"arrowstyle": "-|>", "color": COLOURS[1], "lw": 2})
+        ax.text(x0, y0 + 0.03 * span, f"current {current.speed:g} m/s", color=COLOURS[1],
+                fontsize=STYLE["legend.fontsize"])
+    ax.set_xlabel("east [m]")
+    ax.set_ylabel("north [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(f"plan view: {parts.controllers[0].name.upper()} guidance, switching "
+                 f"circles of {parts.switch_radius:g} m")
+    ax.legend(loc="lower right")
+
+
+def _circle(x, y, radius):
+    from matplotlib.patches import Circle
+
+    return Circle((x, y), radius, fill=False, color="0.5", lw=0.8)
+
+
+def plot_mission(result):
+    """Plot a mission: the plan view, and the signals with their references and limits.
+
+    Parameters
+    ----------
+    result : MissionResult
+        From :func:`fly_mission`.
+
+    Returns
+    -------
+    plan : matplotlib.figure.Figure
+        North against east [m]: the path, its waypoints and switching
+        circles, the vehicle's track, and the current as an arrow.
+    signals : matplotlib.figure.Figure
+        Six rows sharing the time axis [s]: depth z and its reference [m]
+        (down positive, drawn downward); cross-track error y_e [m]; heading
+        ψ and ψ_d [deg]; pitch θ [deg]; the rudder and stern-plane angles
+        with the fin limit [deg]; the thrust [N].
+
+    Raises
+    ------
+    TypeError
+        If `result` is not a MissionResult.
+
+    Examples
+    --------
+    >>> from auv_control import fly_mission, plot_mission
+    >>> plan, signals = plot_mission(fly_mission([[0, 0, 15], [60, 0, 15]], T=10.0))
+    >>> plan.axes[0].get_xlabel(), signals.axes[-1].get_xlabel()
+    ('east [m]', 'time [s]')
+    """
+    import matplotlib.pyplot as plt
+
+    if not all(hasattr(result, key) for key in ("signals", "parts", "time", "period")):
+        raise TypeError(f"result must be a MissionResult (fly_mission), got "
+                        f"{type(result).__name__}")
+    s, t = result.signals, result.time
+    limit = np.degrees(result.parts.plant.params["delta_max"])
+    with plt.rc_context(STYLE):
+        plan, ax = plt.subplots(figsize=(7.5, 7.5), layout="constrained")
+        _plan(ax, result)
+        signals, axes = plt.subplots(6, 1, figsize=(10.5, 12.0), sharex=True,
+                                     layout="constrained")
+        axes[0].plot(t, s["z"], label="depth z")
+        axes[0].plot(t, s["z_d"], ":", color="k", label="reference z_d")
+        axes[0].invert_yaxis()
+        axes[0].set_ylabel("depth [m]")
+        axes[1].plot(t, s["y_e"], label="cross-track y_e")
+        axes[1].set_ylabel("cross-track [m]")
+        axes[2].plot(t, np.degrees(s["psi"]), label="heading ψ")
+        axes[2].plot(t, np.degrees(s["psi_d"]), ":", color="k", label="reference ψ_d")
+        axes[2].set_ylabel("heading [deg]")
+        axes[3].plot(t, np.degrees(s["theta"]), label="pitch θ")
+        axes[3].plot(t, np.degrees(s["phi"]), label="roll φ")
+        axes[3].set_ylabel("attitude [deg]")
+        axes[4].plot(t, np.degrees(s["delta_r"]), label="rudder δr")
+        axes[4].plot(t, np.degrees(s["delta_s"]), label="stern planes δs")
+        for sign in (-1, 1):
+            axes[4].axhline(sign * limit, color="k", ls="--", lw=1,
+                            label=f"limit ±{limit:.1f}°" if sign > 0 else None)
+        axes[4].set_ylabel("fins [deg]")
+        axes[5].plot(t, s["thrust"], label="thrust")
+        axes[5].set_ylabel("thrust [N]")
+        axes[5].set_xlabel("time [s]")
+        for a in axes:
+            a.legend(loc="upper right", ncols=3)
+        signals.suptitle(f"mission: autopilot sampled every {result.period:g} s")
+    return plan, signals

@@ -1,0 +1,582 @@
+r"""A mission on the 6-DOF REMUS 100: guidance in front of heading, depth and speed autopilots.
+
+The loop is built by the rule of :func:`closed_loop` from parts that exist on
+their own:
+
+- the plant, :func:`remus6dof_plant`, in an ocean current (:func:`ocean_current`:
+  the current moves the vehicle through the water, DESIGN §10);
+- three actuators: the rudder and the stern planes (:func:`rudder_actuator`,
+  0.1 s lags limited to the model's ``delta_max``) and the propeller
+  (:func:`thrust_actuator`);
+- the guidance (:func:`los_guidance`, integral LOS, or :func:`alos_guidance`)
+  giving ``psi_d`` from the position;
+- the heading autopilot: the finned ISMC or SMC (:func:`ismc_controller`) on
+  the steering coefficients of the 6-DOF model, with gains from
+  :func:`design_sliding_gains`;
+- the depth autopilot: the sliding-mode :func:`depth_smc_controller` or the
+  successive-loop :func:`depth_pid_controller`;
+- the speed autopilot :func:`remus6dof_speed_controller`.
+
+The autopilot computer (guidance and the three autopilots) runs sampled, as a
+vehicle computer runs it (:func:`simulate_sampled`, default 20 Hz); the
+plant and the actuators are integrated between the samples. The vehicle
+starts at the first waypoint on the first leg's course, at the loop's own
+trim (:func:`trim_start`).
+"""
+
+import dataclasses
+
+import numpy as np
+
+from .._validation import check_choice, check_real
+from ..analysis.trim import trim_start
+from ..blocks.loop import closed_loop
+from ..blocks.protocol import block_of
+from ..controllers.depth import depth_pid_controller, depth_smc_controller
+from ..controllers.gains import design_sliding_gains
+from ..controllers.guidance import alos_guidance, lawnmower, los_guidance
+from ..controllers.pid import pid_controller
+from ..controllers.reference import reference_model
+from ..controllers.remus6dof_autopilot import remus6dof_speed_controller
+from ..controllers.sliding_mode import ismc_controller, smc_controller
+from ..simulation.hybrid import simulate_sampled
+from ..vehicles.actuators import rudder_actuator, thrust_actuator
+from ..vehicles.current import OceanCurrent
+from ..vehicles.remus6dof import check_remus6dof, remus6dof_plant
+from ..vehicles.remus6dof_trim import remus6dof_trim
+
+__all__ = [
+    "MissionParts", "mission_parts", "fly_mission", "MissionResult", "survey_waypoints",
+    "mission_monte_carlo", "ilos_gain",
+]
+
+GUIDANCE = ("los", "ilos", "alos")
+#: The sliding surfaces ``(a1 [1/s], a2 [1/s²])`` of the finned heading autopilots: a 3.3 s
+#: time constant (``a1``), and the ISMC's integral a critically damped pair, ``a2 = a1² / 4``.
+HEADING_SURFACE = {"smc": (0.3, 0.0), "ismc": (0.3, 0.0225)}
+HEADING = ("smc", "ismc", "pid")
+DEPTH = ("smc", "pid")
+
+#: Look-ahead distance of the guidance [m]: half MSS's 20 m (DESIGN §10), which leaves a
+#: cross-track transient of about 3 m when a 0.3 m/s cross current sets in (the peak of
+#: ``V t exp(-U t / (2 Delta))``, module :func:`ilos_gain`), 1.5 m at 10 m.
+LOOKAHEAD = 10.0
+#: The reference model between the LOS heading and the heading autopilot: natural frequency
+#: [rad/s] and yaw-rate limit [rad/s] (None: no reference model).
+REFERENCE = {"omega": 1.0, "max_rate": float(np.radians(15.0))}
+#: The sliding-mode depth autopilot's poles for the mission [1/s] (faster than
+#: :func:`depth_smc_controller`'s defaults, which let a turn's roll and speed loss move the
+#: depth by up to 0.9 m on the survey; these hold it within 0.2 m).
+DEPTH_POLES = {"poles": (-0.4, -0.6, -0.8), "integral_pole": -0.2}
+#: Switching radius [m]: twice MSS's 5 m (DESIGN §10), about the turning radius at the
+#: reference's 15°/s (1.48 m/s / 0.26 rad/s = 5.6 m) plus the turn's lag.
+SWITCH_RADIUS = 10.0
+
+
+def ilos_gain(speed):
+    r"""The integral LOS gain that damps the cross-track error critically: ``kappa = U / 4``.
+
+    With a perfect heading loop, a straight leg and small errors, LOS with the
+    integral of Børhaug, Pavlov & Pettersen (2008) gives
+    :math:`\dot y_e = -U (y_e + \kappa y_{int}) / \Delta + V_\perp` and
+    :math:`\dot y_{int} = y_e / \Delta`, so
+    :math:`\ddot y_e + (U/\Delta) \dot y_e + (U\kappa/\Delta^2) y_e = 0`:
+    a double pole at :math:`-U / (2\Delta)` for :math:`\kappa = U / 4`,
+    whatever the look-ahead.
+
+    Parameters
+    ----------
+    speed : float
+        The vehicle's speed through the water [m/s], > 0.
+
+    Returns
+    -------
+    float
+        ``kappa`` [m/s].
+
+    Examples
+    --------
+    >>> from auv_control import ilos_gain
+    >>> ilos_gain(1.5)
+    0.375
+    """
+    return check_real("speed", speed, positive=True) / 4.0
+
+
+def survey_waypoints():
+    """The built-in survey: four 200 m legs, 50 m apart, at 15 m depth.
+
+    Returns
+    -------
+    ndarray, shape (n, 3)
+        North, east, depth [m] of :func:`lawnmower` with four legs of 200 m
+        and 50 m spacing at 15 m, starting at the origin heading north.
+
+    Examples
+    --------
+    >>> from auv_control import survey_waypoints
+    >>> survey_waypoints()[:3]
+    array([[  0.,   0.,  15.],
+           [200.,   0.,  15.],
+           [200.,  50.,  15.]])
+    """
+    return lawnmower(legs=4, length=200.0, spacing=50.0, depth=15.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class MissionParts:
+    """The parts of a mission loop, ready for :func:`simulate_sampled` or :func:`closed_loop`.
+
+    Attributes
+    ----------
+    plant : control.NonlinearIOSystem
+        :func:`remus6dof_plant` in the current.
+    controllers : tuple
+        Guidance, heading, depth and speed autopilots, in that order.
+    actuators : tuple
+        Rudder, stern planes and propeller.
+    inputs : dict
+        The loop inputs the mission holds constant: ``u_d`` [m/s] (the
+        trim's speed) and, without 3-D guidance, ``z_d`` [m].
+    waypoints : ndarray, shape (n, 3)
+        North, east, depth [m].
+    current : OceanCurrent or None
+        The current the plant is in.
+    gains : dict
+        The heading autopilot's gains (``a1``, ``a2``, ``beta``, ``eps``).
+    u_trim : float
+        The trim's surge speed [m/s].
+    lookahead : float
+        The guidance's look-ahead distance [m].
+    switch_radius : float
+        The waypoint switching radius [m].
+    model : Remus6DOFParameters
+        The autopilots' nominal vehicle.
+    """
+
+    plant: object
+    controllers: tuple
+    actuators: tuple
+    inputs: dict
+    waypoints: np.ndarray
+    current: object
+    gains: dict
+    u_trim: float
+    lookahead: float
+    switch_radius: float
+    model: object
+
+    def loop(self, name="mission"):
+        """The continuous loop of the same parts (:func:`closed_loop`), for analysis."""
+        return closed_loop(self.plant, list(self.controllers), name=name,
+                           actuators=list(self.actuators))
+
+
+def _renamed(system, old, new):
+    """The same block with its output `old` named `new` (to put a reference model after it)."""
+    block = block_of(system)
+    outputs = tuple(new if name == old else name for name in block.outputs)
+    return dataclasses.replace(block, outputs=outputs).nlsys()
+
+
+def _waypoints(waypoints):
+    if waypoints is None:
+        return survey_waypoints()
+    points = np.asarray(waypoints, dtype=float)
+    if points.ndim != 2 or points.shape[1] != 3 or len(points) < 2:
+        raise ValueError(f"waypoints must be an array of shape (n, 3) with n >= 2 (north, "
+                         f"east, depth [m]), got shape {points.shape}")
+    return points
+
+
+def mission_parts(
+    waypoints=None, *, params=None, model=None, current=None, guidance="ilos", heading="ismc",
+    depth="smc", lookahead=LOOKAHEAD, switch_radius=SWITCH_RADIUS, box=0.08,
+    reference=REFERENCE, depth_options=None,
+):
+    """Build the plant, guidance, autopilots and actuators of a mission.
+
+    Parameters
+    ----------
+    waypoints : array_like, shape (n, 3), optional
+        North, east, depth [m]; default :func:`survey_waypoints`.
+    params : Remus6DOFParameters, optional
+        The vehicle; default :meth:`Remus6DOFParameters.prestero`.
+    model : Remus6DOFParameters, optional
+        The autopilots' nominal vehicle; default `params`.
+    current : OceanCurrent, optional
+        The ocean current (:func:`ocean_current`); default none.
+    guidance : {'los', 'ilos', 'alos'}, optional
+        Line of sight, integral LOS (default) or 3-D adaptive LOS.
+    heading : {'smc', 'ismc'}, optional
+        The finned heading autopilot (default ``'ismc'``).
+    depth : {'smc', 'pid'}, optional
+        The depth autopilot: sliding mode (default) or the successive-loop PID.
+    lookahead : float, optional
+        Look-ahead distance [m], > 0 (default :data:`LOOKAHEAD`, 10).
+    switch_radius : float, optional
+        Waypoint switching radius [m], > 0 (default :data:`SWITCH_RADIUS`, 10).
+    reference : dict or None, optional
+        :func:`reference_model`'s ``omega`` [rad/s] and ``max_rate`` [rad/s]
+        between the LOS heading (renamed ``psi_ref``) and the heading
+        autopilot, which then takes its ``psi_d``, ``r_d`` and ``rdot_d``
+        (feedforward); default :data:`REFERENCE` (1 rad/s, 15°/s). None: the
+        LOS heading drives the autopilot directly. ALOS has its own observer
+        and takes none.
+    depth_options : dict, optional
+        Keywords of the depth autopilot's builder; default
+        :data:`DEPTH_POLES` for ``depth='smc'``, none for ``'pid'``.
+    box : float, optional
+        The relative uncertainty the heading gains are designed for, in
+        [0, 1) (default 0.08, about the largest the helper accepts for the
+        ISMC at the trim speed; see :func:`design_sliding_gains`).
+
+    Returns
+    -------
+    MissionParts
+
+    Raises
+    ------
+    TypeError
+        If `params`, `model` or `current` is of the wrong type.
+    ValueError
+        If a choice or a number is invalid, or the gain helper refuses the
+        design.
+
+    Examples
+    --------
+    >>> from auv_control import mission_parts
+    >>> parts = mission_parts()
+    >>> [c.name for c in parts.controllers]
+    ['ilos', 'ismc', 'depth', 'speed']
+    """
+    points = _waypoints(waypoints)
+    params = check_remus6dof("params", params)
+    model = params if model is None else check_remus6dof("model", model)
+    if current is not None and not isinstance(current, OceanCurrent):
+        raise TypeError(f"current must be an OceanCurrent (ocean_current(...)) or None, got "
+                        f"{type(current).__name__}")
+    check_choice("guidance", guidance, GUIDANCE)
+    check_choice("heading", heading, HEADING)
+    check_choice("depth", depth, DEPTH)
+    lookahead = check_real("lookahead", lookahead, positive=True)
+    switch_radius = check_real("switch_radius", switch_radius, positive=True)
+
+    plant = remus6dof_plant(params, current=current)
+    u_trim = float(remus6dof_trim(remus6dof_plant(model)).states[0])
+    limit = model.delta_max
+    if guidance == "alos":
+        guide = alos_guidance(points, lookahead, switch_radius=switch_radius)
+        inputs = {"u_d": u_trim}
+    else:
+        integral = {"integral_gain": ilos_gain(u_trim), "integral_frame": "earth"}
+        guide = los_guidance(points[:, :2], lookahead, switch_radius=switch_radius,
+                             name=guidance, **(integral if guidance == "ilos" else {}))
+        inputs = {"u_d": u_trim, "z_d": float(points[0, 2])}
+    command = {"output": "delta_r_c"}
+    smooth = reference is not None and guidance != "alos"
+    if smooth:
+        guide = _renamed(guide, "psi_d", "psi_ref")
+        command["feedforward"] = True
+    if heading == "pid":
+        pilot = pid_controller(model=model, u0=u_trim, name="pid", **command)
+        gains = dict(pilot.params)
+    else:
+        a1, a2 = HEADING_SURFACE[heading]
+        design = design_sliding_gains(model, u0=u_trim, box=box, a1=a1, a2=a2)
+        gains = {"a1": a1, "beta": design.beta, "eps": design.eps}
+        if heading == "ismc":
+            gains["a2"] = a2
+            pilot = ismc_controller(model, u0=u_trim, **gains, **command)
+        else:
+            pilot = smc_controller(model, u0=u_trim, **gains, **command)
+    if depth == "smc":
+        deep = depth_smc_controller(model, u0=u_trim, **(depth_options or DEPTH_POLES))
+    else:
+        deep = depth_pid_controller(model, **(depth_options or {}))
+    actuators = (
+        rudder_actuator(name="rudder", input="delta_r_c", output="delta_r", max_angle=limit),
+        rudder_actuator(name="stern", input="delta_s_c", output="delta_s", max_angle=limit),
+        thrust_actuator(),
+    )
+    front = (guide, reference_model(**reference)) if smooth else (guide,)
+    return MissionParts(plant, (*front, pilot, deep, remus6dof_speed_controller(model)),
+                        actuators, inputs, points, current, gains, u_trim, lookahead,
+                        switch_radius, model)
+
+
+@dataclasses.dataclass(frozen=True)
+class MissionResult:
+    """One mission flown: the signals on the output times and the plan.
+
+    Attributes
+    ----------
+    time : ndarray
+        Output times [s].
+    signals : dict of ndarray
+        By name: ``x``, ``y``, ``z`` [m], ``psi``, ``theta``, ``phi`` [rad],
+        ``u`` [m/s], ``psi_d`` [rad], ``z_d`` [m], ``y_e`` [m] (cross-track
+        error), ``delta_r``, ``delta_s`` [rad], ``thrust`` [N], ``leg``.
+    parts : MissionParts
+    period : float
+        The autopilot's sampling period [s].
+    response : control.TimeResponseData
+        The whole response of :func:`simulate_sampled`.
+    """
+
+    time: np.ndarray
+    signals: dict
+    parts: MissionParts
+    period: float
+    response: object
+
+    def metrics(self, acquisition=1.0):
+        """The mission's numbers (:func:`mission_metrics`)."""
+        from .mission_metrics import mission_metrics
+
+        return mission_metrics(self, acquisition=acquisition)
+
+    def plot(self):
+        """The plan view and the signals (:func:`plot_mission`); returns the two figures."""
+        from ..plotting.mission import plot_mission
+
+        return plot_mission(self)
+
+
+def _horizon(waypoints, speed):
+    """The path's length at `speed`, plus 60 s: :func:`fly_mission`'s default horizon [s]."""
+    points = np.asarray(waypoints, dtype=float)
+    length = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+    return length / speed + 60.0
+
+
+def _depth_guess(parts, autopilots):
+    """Where the successive-loop depth PID's integrals hold the plant's trim (a start guess).
+
+    At the trim ``theta_d = theta*`` (``kp_z z_int / T_z``, the depth error 0) and the
+    stern plane ``delta_s* = ki_theta theta_int + k_w w*`` (``ssa(theta - theta_d) = 0``,
+    ``q = 0``); :func:`trim_start` does not find them from zeros.
+    """
+    pid = [c for c in autopilots if {"z_int", "theta_int"} <= set(c.state_labels)]
+    if not pid:
+        return {}
+    plant = remus6dof_plant(parts.model)
+    op = remus6dof_trim(plant)
+    trim = dict(zip(plant.state_labels, op.states, strict=True))
+    gains = pid[0].params
+    return {f"{pid[0].name}_z_int": trim["theta"] * gains["T_z"] / gains["kp_z"],
+            f"{pid[0].name}_theta_int": (op.inputs[1] - gains["k_w"] * trim["w"])
+            / gains["ki_theta"]}
+
+
+def _initial_state(parts):
+    """The autopilots' trim start at the first waypoint on the first leg's course, by name.
+
+    The loop with its guidance has no isolated trim (any integral of the
+    integral LOS is one: the heading follows it), so the trim is that of the
+    autopilots alone with the course as their reference (:func:`trim_start`);
+    the guidance starts on its first leg, with no integral, and an observer
+    (ALOS) at the course.
+    """
+    first, second = parts.waypoints[0], parts.waypoints[1]
+    course = float(np.arctan2(second[1] - first[1], second[0] - first[0]))
+    guide, *autopilots = parts.controllers
+    loop = closed_loop(parts.plant, autopilots, name="autopilots", actuators=list(parts.actuators))
+    plant = parts.plant.name
+    given = {f"{plant}_x": first[0], f"{plant}_y": first[1], f"{plant}_z": first[2],
+             f"{plant}_psi": course}
+    inputs = {name: course for name in ("psi_ref", "psi_d") if name in loop.input_labels}
+    inputs.update(parts.inputs)
+    if "z_d" not in inputs:
+        inputs["z_d"] = float(first[2])
+    given.update(_depth_guess(parts, autopilots))
+    start = trim_start(loop, inputs=inputs, x0=given, moving=("x", "y"))
+    states = dict(start.by_name)
+    if "psi_d" in guide.state_labels:  # ALOS's observer, at rest on the course
+        states[f"{guide.name}_psi_d"] = course
+    return states
+
+
+def fly_mission(
+    waypoints=None, *, current=None, guidance="ilos", heading="ismc", depth="smc",
+    period=0.05, T=None, dt=0.5, params=None, model=None, engine="auto", **options,
+):
+    """Fly a mission on the 6-DOF REMUS 100, the autopilot sampled at `period`.
+
+    Parameters
+    ----------
+    waypoints : array_like, shape (n, 3), optional
+        North, east, depth [m]; default :func:`survey_waypoints`.
+    current : OceanCurrent, optional
+        The ocean current; default none.
+    guidance, heading, depth : str, optional
+        As :func:`mission_parts` (defaults ``'ilos'``, ``'ismc'``, ``'smc'``).
+    period : float, optional
+        The autopilot's sampling period [s], > 0 (default 0.05: 20 Hz).
+    T : float, optional
+        Final time [s], > 0; default the path's length at the trim speed,
+        plus 60 s.
+    dt : float, optional
+        Spacing of the output times [s], > 0 (default 0.5).
+    params, model : Remus6DOFParameters, optional
+        The vehicle and the autopilots' nominal model (default Prestero's).
+    engine : {'auto', 'numpy', 'compiled'}, optional
+        The engine of :func:`simulate_sampled` (default ``'auto'``).
+    **options
+        More keywords of :func:`mission_parts` (``lookahead``,
+        ``switch_radius``, ``box``).
+
+    Returns
+    -------
+    MissionResult
+
+    Raises
+    ------
+    TypeError, ValueError
+        If an argument is invalid (see :func:`mission_parts`).
+    SimulationError
+        If the simulation fails.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from auv_control import fly_mission, ocean_current
+    >>> res = fly_mission([[0, 0, 15], [150, 0, 15]], current=ocean_current(0.3, np.pi / 2),
+    ...                   T=60.0)
+    >>> bool(abs(res.signals["y_e"][-1]) < 1.0)
+    True
+    """
+    parts = mission_parts(waypoints, params=params, model=model, current=current,
+                          guidance=guidance, heading=heading, depth=depth, **options)
+    period = check_real("period", period, positive=True)
+    dt = check_real("dt", dt, positive=True)
+    T = (_horizon(parts.waypoints, parts.u_trim) if T is None
+         else check_real("T", T, positive=True))
+    times = np.arange(0.0, T + dt / 2, dt)
+    resp = simulate_sampled(parts.plant, list(parts.controllers), times, period=period,
+                            actuator=list(parts.actuators), x0=_initial_state(parts),
+                            inputs=parts.inputs, engine=engine)
+    return MissionResult(times, _signals(resp, parts), parts, period, resp)
+
+
+#: The signals a MissionResult keeps, by their loop names.
+_SIGNALS = ("x", "y", "z", "psi", "theta", "phi", "u", "delta_r", "delta_s", "thrust",
+            "psi_d", "y_e", "leg", "z_d")
+
+
+def _signals(resp, parts):
+    out = resp.outputs
+    labels = resp.output_labels
+    signals = {}
+    for key in _SIGNALS:
+        if key in labels:
+            signals[key] = np.asarray(out[labels.index(key)])
+    if "z_d" not in signals and "z_d" in resp.input_labels:
+        signals["z_d"] = np.asarray(resp.inputs[resp.input_labels.index("z_d")])
+    return signals
+
+
+def _hydrodynamic(params):
+    """Names of the hydrodynamic coefficients the Monte Carlo's box scales (not the propeller)."""
+    return [k for k in params.as_dict() if k[0] in "XYZKMN" and "_" in k
+            and k not in ("X_prop", "K_prop")]
+
+
+def mission_monte_carlo(
+    n_runs, waypoints=None, *, current=None, box=0.2, seed=0, period=0.05, T=None, dt=0.5,
+    params=None, engine="auto", progress=None, **options,
+):
+    """Fly a mission ``n_runs`` times over a box of coefficients and random currents.
+
+    Run ``i`` scales every hydrodynamic coefficient of the plant (the ``X_``,
+    ``Y_``, ``Z_``, ``K_``, ``M_``, ``N_`` fields but the propeller's) by its
+    own factor drawn uniformly from ``[1 - box, 1 + box]``, and puts the
+    vehicle in a current of speed drawn uniformly from ``[0, speed]`` (the
+    speed of `current`) toward a direction drawn uniformly from the whole
+    circle; the autopilots keep the nominal model. All runs start from the
+    nominal trim and run as one batch (:func:`simulate_sampled_batch`).
+
+    Parameters
+    ----------
+    n_runs : int
+        Number of runs, >= 1.
+    waypoints : array_like, shape (n, 3), optional
+        As :func:`fly_mission`.
+    current : OceanCurrent, optional
+        Its speed is the largest the runs draw (default none: still water).
+    box : float, optional
+        Relative half-width of the coefficients' box, in [0, 1) (default 0.2).
+    seed : int, optional
+        Seed of the draws (default 0).
+    period, T, dt, params, engine
+        As :func:`fly_mission`.
+    progress : callable, optional
+        ``progress(done, total)``, called once the batch is done.
+    **options
+        More keywords of :func:`mission_parts`.
+
+    Returns
+    -------
+    list of dict
+        One :func:`mission_metrics` dict per run, plus the run's draws under
+        ``'current_speed'`` [m/s] and ``'current_direction'`` [rad].
+
+    Raises
+    ------
+    TypeError, ValueError
+        If an argument is invalid.
+
+    Examples
+    --------
+    >>> from auv_control import mission_monte_carlo, ocean_current
+    >>> runs = mission_monte_carlo(2, [[0, 0, 15], [60, 0, 15]],
+    ...                            current=ocean_current(0.2, 0.0), T=20.0)
+    >>> len(runs), sorted(runs[0])[:2]
+    (2, ['acquisition_time_max', 'cross_track_max'])
+    """
+    import numbers
+
+    from ..simulation.sampled_batch import simulate_sampled_batch
+    from .mission_metrics import mission_metrics
+
+    if isinstance(n_runs, bool) or not isinstance(n_runs, numbers.Integral) or n_runs < 1:
+        raise ValueError(f"n_runs must be an int >= 1, got {n_runs!r}")
+    box = check_real("box", box, nonnegative=True)
+    if box >= 1:
+        raise ValueError(f"box must be in [0, 1), got {box!r}")
+    parts = mission_parts(waypoints, params=params, current=current, **options)
+    period = check_real("period", period, positive=True)
+    dt = check_real("dt", dt, positive=True)
+    T = (_horizon(parts.waypoints, parts.u_trim) if T is None
+         else check_real("T", T, positive=True))
+    times = np.arange(0.0, T + dt / 2, dt)
+    nominal = parts.plant.params
+    rng = np.random.default_rng(seed)
+    draws = {name: nominal[name] * rng.uniform(1 - box, 1 + box, n_runs)
+             for name in _hydrodynamic(check_remus6dof("params", params))}
+    top = 0.0 if current is None else current.speed
+    speed = rng.uniform(0.0, top, n_runs)
+    direction = rng.uniform(0.0, 2 * np.pi, n_runs)
+    draws.update(V_c=speed, beta_c=direction)
+    start = _initial_state(parts)
+    labels = parts.loop().state_labels
+    unknown = set(start) - set(labels)
+    if unknown:  # pragma: no cover - the start is named after the loop's own states
+        raise RuntimeError(f"the trim start names states the loop lacks: {sorted(unknown)}")
+    x0 = [start.get(label, 0.0) for label in labels]
+    res = simulate_sampled_batch(parts.plant, list(parts.controllers), times, period=period,
+                                 actuator=list(parts.actuators), x0=x0,
+                                 inputs=parts.inputs, params=draws, engine=engine)
+    if progress is not None:
+        progress(n_runs, n_runs)
+    runs = []
+    for i in range(n_runs):
+        signals = {key: np.asarray(res.outputs[key][i]) for key in _SIGNALS
+                   if key in res.outputs}
+        if "z_d" not in signals:
+            signals["z_d"] = np.full(times.size, parts.inputs["z_d"])
+        run = MissionResult(times, signals, parts, period, None)
+        metrics = mission_metrics(run)
+        metrics.update(current_speed=float(speed[i]), current_direction=float(direction[i]))
+        runs.append(metrics)
+    return runs
