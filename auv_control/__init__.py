@@ -232,6 +232,32 @@ The 6-DOF REMUS 100
    HeadingStepResult
    heading_step_metrics
    plot_heading_step
+
+Missions
+--------
+.. autosummary::
+
+   ocean_current
+   OceanCurrent
+   current_ned
+   plane_kinematics
+   los_guidance
+   alos_guidance
+   ilos_gain
+   lawnmower
+   read_waypoints
+   depth_smc_controller
+   design_depth_gains
+   DepthGains
+   depth_pid_controller
+   survey_waypoints
+   mission_parts
+   MissionParts
+   fly_mission
+   MissionResult
+   mission_metrics
+   mission_monte_carlo
+   plot_mission
 """
 
 from ._namespace import lazy_namespace

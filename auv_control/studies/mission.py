@@ -127,7 +127,10 @@ def survey_waypoints():
 class MissionParts:
     """The parts of a mission loop, ready for :func:`simulate_sampled` or :func:`closed_loop`.
 
-    Attributes
+    Built by :func:`mission_parts`; every field is also an argument of the
+    constructor, in this order.
+
+    Parameters
     ----------
     plant : control.NonlinearIOSystem
         :func:`remus6dof_plant` in the current.
@@ -152,6 +155,13 @@ class MissionParts:
         The waypoint switching radius [m].
     model : Remus6DOFParameters
         The autopilots' nominal vehicle.
+
+    Examples
+    --------
+    >>> from auv_control import mission_parts
+    >>> parts = mission_parts()
+    >>> [a.name for a in parts.actuators], parts.lookahead, parts.switch_radius
+    (['rudder', 'stern', 'propeller'], 10.0, 10.0)
     """
 
     plant: object
@@ -167,7 +177,26 @@ class MissionParts:
     model: object
 
     def loop(self, name="mission"):
-        """The continuous loop of the same parts (:func:`closed_loop`), for analysis."""
+        """The continuous loop of the same parts (:func:`closed_loop`), for analysis.
+
+        Parameters
+        ----------
+        name : str, optional
+            System name (default ``'mission'``).
+
+        Returns
+        -------
+        control.InterconnectedSystem
+            The plant, the actuators and the controllers joined by the loop
+            rule, with the controllers continuous (not sampled).
+
+        Examples
+        --------
+        >>> from auv_control import mission_parts
+        >>> loop = mission_parts().loop()
+        >>> loop.input_labels
+        ['z_d', 'd', 'u_d']
+        """
         return closed_loop(self.plant, list(self.controllers), name=name,
                            actuators=list(self.actuators))
 
@@ -248,7 +277,7 @@ def mission_parts(
     >>> from auv_control import mission_parts
     >>> parts = mission_parts()
     >>> [c.name for c in parts.controllers]
-    ['ilos', 'ismc', 'depth', 'speed']
+    ['ilos', 'ref', 'ismc', 'depth', 'speed']
     """
     points = _waypoints(waypoints)
     params = check_remus6dof("params", params)
@@ -309,7 +338,11 @@ def mission_parts(
 class MissionResult:
     """One mission flown: the signals on the output times and the plan.
 
-    Attributes
+    Built by :func:`fly_mission` (and, one per run, by
+    :func:`mission_monte_carlo`); every field is also an argument of the
+    constructor, in this order.
+
+    Parameters
     ----------
     time : ndarray
         Output times [s].
@@ -320,8 +353,16 @@ class MissionResult:
     parts : MissionParts
     period : float
         The autopilot's sampling period [s].
-    response : control.TimeResponseData
-        The whole response of :func:`simulate_sampled`.
+    response : control.TimeResponseData or None
+        The whole response of :func:`simulate_sampled` (None for a run of a
+        Monte Carlo).
+
+    Examples
+    --------
+    >>> from auv_control import fly_mission
+    >>> res = fly_mission([[0, 0, 15], [60, 0, 15]], T=5.0)
+    >>> res.time[-1], sorted(res.signals)[:4]
+    (np.float64(5.0), ['delta_r', 'delta_s', 'leg', 'phi'])
     """
 
     time: np.ndarray
@@ -331,13 +372,44 @@ class MissionResult:
     response: object
 
     def metrics(self, acquisition=1.0):
-        """The mission's numbers (:func:`mission_metrics`)."""
+        """The mission's numbers (:func:`mission_metrics`).
+
+        Parameters
+        ----------
+        acquisition : float, optional
+            The cross-track band [m] that marks a leg as acquired (default 1).
+
+        Returns
+        -------
+        dict
+            As :func:`mission_metrics`.
+
+        Examples
+        --------
+        >>> from auv_control import fly_mission
+        >>> m = fly_mission([[0, 0, 15], [60, 0, 15]], T=5.0).metrics()
+        >>> m["cross_track_max_all"] < 0.1
+        True
+        """
         from .mission_metrics import mission_metrics
 
         return mission_metrics(self, acquisition=acquisition)
 
     def plot(self):
-        """The plan view and the signals (:func:`plot_mission`); returns the two figures."""
+        """The plan view and the signals (:func:`plot_mission`).
+
+        Returns
+        -------
+        plan, signals : matplotlib.figure.Figure
+            As :func:`plot_mission`.
+
+        Examples
+        --------
+        >>> from auv_control import fly_mission
+        >>> plan, signals = fly_mission([[0, 0, 15], [60, 0, 15]], T=5.0).plot()
+        >>> len(signals.axes)
+        6
+        """
         from ..plotting.mission import plot_mission
 
         return plot_mission(self)

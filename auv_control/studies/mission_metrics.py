@@ -27,7 +27,7 @@ where it is an integral:
 
 import numpy as np
 
-__all__ = ["mission_metrics", "MISSION_UNITS"]
+__all__ = ["mission_metrics"]
 
 #: Units of the entries of :func:`mission_metrics`, by key.
 MISSION_UNITS = {
