@@ -177,8 +177,21 @@ def test_monte_carlo_is_seeded_and_draws_the_current():
         np.testing.assert_array_equal(list(one.values()), list(other.values()))
     speeds = [run["current_speed"] for run in first]
     assert all(0.0 <= s <= 0.3 for s in speeds) and len(set(speeds)) == 3
+    # Batches of 2 give the runs of one batch of 3, to the solver's tolerance (rtol 1e-7):
+    # a numpy batch integrates its runs as one state, so its steps depend on the batch.
+    chunked = mission_monte_carlo(3, points, current=ACROSS, T=20.0, seed=4, chunk=2)
+    for one, other in zip(first, chunked, strict=True):
+        np.testing.assert_allclose(list(one.values()), list(other.values()), rtol=1e-6)
+    # Without the box, a run is fly_mission in that run's current.
+    run = mission_monte_carlo(1, points, current=ACROSS, T=20.0, seed=4, box=0.0)[0]
+    alone = fly_mission(points, T=20.0, current=ocean_current(run["current_speed"],
+                                                              run["current_direction"]))
+    for key, value in alone.metrics().items():
+        assert run[key] == pytest.approx(value, rel=1e-6, abs=1e-9, nan_ok=True), key
     with pytest.raises(ValueError, match="n_runs must be an int >= 1, got 0"):
         mission_monte_carlo(0, points)
+    with pytest.raises(ValueError, match="chunk must be an int >= 1, got 0"):
+        mission_monte_carlo(2, points, chunk=0)
 
 
 def test_command_writes_the_figures_metrics_and_report(tmp_path, capsys):

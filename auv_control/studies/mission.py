@@ -556,7 +556,7 @@ def _hydrodynamic(params):
 
 def mission_monte_carlo(
     n_runs, waypoints=None, *, current=None, box=0.2, seed=0, period=0.05, T=None, dt=0.5,
-    params=None, engine="auto", progress=None, **options,
+    params=None, engine="auto", progress=None, chunk=100, **options,
 ):
     """Fly a mission ``n_runs`` times over a box of coefficients and random currents.
 
@@ -566,7 +566,10 @@ def mission_monte_carlo(
     vehicle in a current of speed drawn uniformly from ``[0, speed]`` (the
     speed of `current`) toward a direction drawn uniformly from the whole
     circle; the autopilots keep the nominal model. All runs start from the
-    nominal trim and run as one batch (:func:`simulate_sampled_batch`).
+    nominal trim and run as batches of `chunk` runs
+    (:func:`simulate_sampled_batch`, whose compiled engine keeps every
+    sample of a batch in memory: about 0.6 GB for 100 runs of 600 s at 20 Hz
+    on the 6-DOF).
 
     Parameters
     ----------
@@ -583,7 +586,9 @@ def mission_monte_carlo(
     period, T, dt, params, engine
         As :func:`fly_mission`.
     progress : callable, optional
-        ``progress(done, total)``, called once the batch is done.
+        ``progress(done, total)``, called after each batch.
+    chunk : int, optional
+        Runs per batch, >= 1 (default 100).
     **options
         More keywords of :func:`mission_parts`.
 
@@ -636,19 +641,24 @@ def mission_monte_carlo(
     if unknown:  # pragma: no cover - the start is named after the loop's own states
         raise RuntimeError(f"the trim start names states the loop lacks: {sorted(unknown)}")
     x0 = [start.get(label, 0.0) for label in labels]
-    res = simulate_sampled_batch(parts.plant, list(parts.controllers), times, period=period,
-                                 actuator=list(parts.actuators), x0=x0,
-                                 inputs=parts.inputs, params=draws, engine=engine)
-    if progress is not None:
-        progress(n_runs, n_runs)
+    if isinstance(chunk, bool) or not isinstance(chunk, numbers.Integral) or chunk < 1:
+        raise ValueError(f"chunk must be an int >= 1, got {chunk!r}")
     runs = []
-    for i in range(n_runs):
-        signals = {key: np.asarray(res.outputs[key][i]) for key in _SIGNALS
-                   if key in res.outputs}
-        if "z_d" not in signals:
-            signals["z_d"] = np.full(times.size, parts.inputs["z_d"])
-        run = MissionResult(times, signals, parts, period, None)
-        metrics = mission_metrics(run)
-        metrics.update(current_speed=float(speed[i]), current_direction=float(direction[i]))
-        runs.append(metrics)
+    for first in range(0, n_runs, chunk):
+        part = slice(first, min(first + chunk, n_runs))
+        res = simulate_sampled_batch(
+            parts.plant, list(parts.controllers), times, period=period,
+            actuator=list(parts.actuators), x0=x0, inputs=parts.inputs,
+            params={name: values[part] for name, values in draws.items()}, engine=engine)
+        for i in range(part.stop - part.start):
+            signals = {key: np.asarray(res.outputs[key][i]) for key in _SIGNALS
+                       if key in res.outputs}
+            if "z_d" not in signals:
+                signals["z_d"] = np.full(times.size, parts.inputs["z_d"])
+            metrics = mission_metrics(MissionResult(times, signals, parts, period, None))
+            metrics.update(current_speed=float(speed[first + i]),
+                           current_direction=float(direction[first + i]))
+            runs.append(metrics)
+        if progress is not None:
+            progress(len(runs), n_runs)
     return runs
