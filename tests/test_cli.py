@@ -79,6 +79,9 @@ def test_failures_become_exit_codes_and_one_line(monkeypatch, capsys, exception,
         ("cli.remus.DEFAULT_OUT", "studies.remus.DEFAULT_OUT"),
         ("cli.reproduce.DEFAULT_OUT", "studies.reproduce.DEFAULT_OUT"),
         ("cli.remus6dof.BOX_GROUP_NAMES", "studies.remus6dof.BOX_GROUPS"),
+        ("cli.mission.GUIDANCE", "studies.mission.GUIDANCE"),
+        ("cli.mission.HEADING", "studies.mission.HEADING"),
+        ("cli.mission.DEPTH", "studies.mission.DEPTH"),
     ],
 )
 def test_what_the_parsers_show_is_the_studies_own(copy, source):

@@ -1,5 +1,6 @@
 """``auv-control mission``: waypoints flown by the 6-DOF REMUS 100 under its autopilots."""
 
+import argparse
 import io
 import math
 
@@ -19,7 +20,7 @@ DEFAULT_OUT = "auv_control_mission"
 
 #: The choices of the mission study (``studies.mission.GUIDANCE``, ``HEADING``, ``DEPTH``).
 GUIDANCE = ("los", "ilos", "alos")
-HEADING = ("smc", "ismc")
+HEADING = ("smc", "ismc", "pid")
 DEPTH = ("smc", "pid")
 
 FIGURES = ("mission_plan", "mission_signals")
@@ -34,6 +35,14 @@ def _current(values):
     if numbers[0] < 0:
         raise UsageError(f"argument --current: SPEED must be >= 0 m/s, got {values[0]}")
     return numbers
+
+
+def _box(text):
+    """argparse type: the box's relative half-width, 0 <= box < 1."""
+    value = _number(float, text)
+    if not 0 <= value < 1:
+        raise argparse.ArgumentTypeError(f"must be a number with 0 <= value < 1, got {text}")
+    return value
 
 
 def register(subparsers):
@@ -57,7 +66,8 @@ def register(subparsers):
     parser.add_argument("--guidance", choices=GUIDANCE, default="ilos",
                         help="line of sight, integral LOS or 3-D adaptive LOS (default ilos)")
     parser.add_argument("--heading", choices=HEADING, default="ismc",
-                        help="finned heading autopilot (default ismc)")
+                        help="finned heading autopilot: sliding mode, integral sliding mode "
+                        "or PID (default ismc)")
     parser.add_argument("--depth", choices=DEPTH, default="smc",
                         help="depth autopilot: sliding mode or successive-loop PID "
                         "(default smc)")
@@ -69,9 +79,9 @@ def register(subparsers):
     parser.add_argument("--runs", metavar="N", type=count, default=1,
                         help="runs: 1 flies the nominal vehicle; N > 1 adds a Monte Carlo "
                         "of N runs over the --box and the current's speed and direction")
-    parser.add_argument("--box", type=positive, default=0.2,
+    parser.add_argument("--box", type=_box, default=0.2,
                         help="relative half-width of the coefficients' box of the Monte "
-                        "Carlo (default 0.2)")
+                        "Carlo, 0 <= box < 1 (default 0.2)")
     parser.add_argument("--seed", type=seed, default=0, help="Monte Carlo seed (default 0)")
     add_output_arguments(parser, DEFAULT_OUT)
     parser.set_defaults(func=run)
