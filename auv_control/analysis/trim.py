@@ -1,25 +1,9 @@
 r"""The 6-DOF REMUS linearised at its trim, and the trim start of a whole loop.
 
-The trim at a given thrust is an equilibrium of everything but the position
-along the path: every derivative is zero except ``x'`` and ``y'`` (the
-vehicle runs along its heading), so the depth ``z`` and heading ``psi`` are
-held. Free: ``u, v, w, p, q, r, phi, theta`` and the fins ``delta_r``,
-``delta_s``; ten unknowns for the ten conditions ``nu' = 0``, ``z' = 0``,
-``phi' = theta' = psi' = 0``.
-
-Closed forms (derived in :doc:`/guide/remus6dof`): with the surge equation
-alone, ``X_uu u|u| + thrust = 0`` gives ``u = sqrt(-thrust / X_uu)``; the
-propeller's roll torque is held by the roll restoring moment,
-``sin(phi) cos(theta) = K / (z_g W - z_b B)``; the 7 N of net buoyancy by a
-stern-plane angle and a small pitch.
-
-A roll equilibrium exists only up to a thrust: at trim ``p = q = r = 0``, so
-the roll equation is the restoring moment against the propeller's torque,
-``-(z_g W - z_b B) cos(theta) sin(phi) + (y_g W - y_b B) cos(theta) cos(phi)
-+ (K_prop / X_prop) thrust = 0``. The restoring terms are at most ``R cos
-theta <= R``, ``R = hypot(z_g W - z_b B, y_g W - y_b B)``, so a trim needs
-``thrust <= R X_prop / |K_prop|``: 41.7 N for Prestero's vehicle (``z_g W
-= 5.86`` N·m), about 11 times the nominal thrust.
+The straight, level trim itself (:func:`remus6dof_trim`, its closed forms and
+the thrust beyond which no trim exists) lives beside the vehicle, in
+:mod:`auv_control.vehicles.remus6dof_trim`; :func:`remus6dof_linearize`
+linearises the plant there.
 
 A whole loop (the plant with its autopilots, actuators, guidance) has a trim
 too: :func:`trim_start` finds the state of every block at which nothing

@@ -72,6 +72,19 @@ def fraction(text):
     return value
 
 
+def box_below(upper):
+    """argparse type: a box's relative half-width, ``0 <= value < upper``."""
+
+    def box(text):
+        value = _number(float, text)
+        if not 0 <= value < upper:
+            raise argparse.ArgumentTypeError(
+                f"must be a number with 0 <= value < {upper:g}, got {text}")
+        return value
+
+    return box
+
+
 def add_workers_argument(parser, what):
     """Add ``--workers N`` (and ``--jobs``, a hidden alias kept for older scripts)."""
     parser.add_argument(

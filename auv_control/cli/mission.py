@@ -1,6 +1,5 @@
 """``auv-control mission``: waypoints flown by the 6-DOF REMUS 100 under its autopilots."""
 
-import argparse
 import io
 import math
 
@@ -9,6 +8,7 @@ from .common import (
     UsageError,
     _number,
     add_output_arguments,
+    box_below,
     count,
     positive,
     seed,
@@ -35,14 +35,6 @@ def _current(values):
     if numbers[0] < 0:
         raise UsageError(f"argument --current: SPEED must be >= 0 m/s, got {values[0]}")
     return numbers
-
-
-def _box(text):
-    """argparse type: the box's relative half-width, 0 <= box < 1."""
-    value = _number(float, text)
-    if not 0 <= value < 1:
-        raise argparse.ArgumentTypeError(f"must be a number with 0 <= value < 1, got {text}")
-    return value
 
 
 def register(subparsers):
@@ -79,7 +71,7 @@ def register(subparsers):
     parser.add_argument("--runs", metavar="N", type=count, default=1,
                         help="runs: 1 flies the nominal vehicle; N > 1 adds a Monte Carlo "
                         "of N runs over the --box and the current's speed and direction")
-    parser.add_argument("--box", type=_box, default=0.2,
+    parser.add_argument("--box", type=box_below(1), default=0.2,
                         help="relative half-width of the coefficients' box of the Monte "
                         "Carlo, 0 <= box < 1 (default 0.2)")
     parser.add_argument("--seed", type=seed, default=0, help="Monte Carlo seed (default 0)")

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .common import Progress, UsageError, _number, add_output_arguments, positive
+from .common import Progress, UsageError, _number, add_output_arguments, box_below, positive
 
 __all__: list[str] = []
 
@@ -22,14 +22,6 @@ def _degrees(text):
     value = _number(float, text)
     if not (math.isfinite(value) and abs(value) <= 180):
         raise argparse.ArgumentTypeError(f"must be a number of degrees in [-180, 180], got {text}")
-    return value
-
-
-def _box(text):
-    """argparse type: the box's relative half-width, 0 <= box < 0.5."""
-    value = _number(float, text)
-    if not 0 <= value < 0.5:
-        raise argparse.ArgumentTypeError(f"must be a number with 0 <= value < 0.5, got {text}")
     return value
 
 
@@ -55,7 +47,7 @@ def register(subparsers):
                         help="simulated time of each step [s] (default 60)")
     parser.add_argument("--dt", metavar="SECONDS", type=positive, default=0.1,
                         help="spacing of the output times [s], at most the horizon (default 0.1)")
-    parser.add_argument("--box", type=_box, default=0.2,
+    parser.add_argument("--box", type=box_below(0.5), default=0.2,
                         help="relative half-width of the box, 0 <= box < 0.5; 0 runs no "
                         "corners (default 0.2)")
     add_output_arguments(parser, DEFAULT_OUT)
