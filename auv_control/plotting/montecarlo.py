@@ -108,9 +108,11 @@ def plot_envelope(result, reference=None):
     ax.set_ylabel("heading ψ [deg]", fontsize=11)
     ax_err.set_ylabel("|ψ - ψ_d| [deg]", fontsize=11)
     ax_err.set_xlabel("time t [s]", fontsize=11)
-    for axes in (ax, ax_err):
+    # Fixed places (the step settles high, its error decays): matplotlib's "best" search is
+    # slow on thousands of runs and warns when it is.
+    for axes, place in ((ax, "lower right"), (ax_err, "upper right")):
         axes.grid(True, alpha=0.3)
-        axes.legend(fontsize=9)
+        axes.legend(fontsize=9, loc=place)
     return fig
 
 
@@ -192,7 +194,7 @@ def plot_histograms(result, bins=30):
         ax.set_title(title, fontsize=10)
         ax.set_xlabel(f"{label} [{unit}]", fontsize=10)
         ax.set_ylabel("runs", fontsize=10)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc="upper right")
         ax.grid(True, alpha=0.3)
     s = result.settings
     fig.suptitle(f"{s['controller'].upper()}: metrics of {result.n_runs} runs, "
