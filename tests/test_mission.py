@@ -211,6 +211,18 @@ def test_command_writes_the_figures_metrics_and_report(tmp_path, capsys):
     assert printed.out.count("wrote ") == 4 and "mission: 1/1 runs" in printed.err
 
 
+def test_command_monte_carlo_adds_its_runs_to_the_nominal(tmp_path, capsys):
+    out = tmp_path / "mc"
+    assert main(["mission", "--runs", "2", "--horizon", "20", "--current", "0.2", "0",
+                 "--out", str(out)]) == 0
+    with (out / "metrics.csv").open() as file:
+        rows = list(csv.DictReader(file))
+    assert [r["run"] for r in rows] == ["nominal", "run 0", "run 1"]
+    report = (out / "report.md").read_text()
+    assert "| time to complete | s | nan | n/a | n/a | n/a |" in report  # 20 s: not complete
+    assert "mission: 3/3 runs" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("argv, match", [
     (["--current", "0.3"], "give SPEED DIRECTION"),
     (["--current", "-1", "0"], "SPEED must be >= 0"),

@@ -69,8 +69,9 @@ def register(subparsers):
                         help="simulated time [s] (default: the path at the trim speed, "
                         "plus 60 s)")
     parser.add_argument("--runs", metavar="N", type=count, default=1,
-                        help="runs: 1 flies the nominal vehicle; N > 1 adds a Monte Carlo "
-                        "of N runs over the --box and the current's speed and direction")
+                        help="1 (default) flies the nominal vehicle; N > 1 adds a Monte Carlo "
+                        "of N runs over the --box and currents of up to the --current's "
+                        "speed in any direction")
     parser.add_argument("--box", type=box_below(1), default=0.2,
                         help="relative half-width of the coefficients' box of the Monte "
                         "Carlo, 0 <= box < 1 (default 0.2)")
@@ -120,8 +121,9 @@ def _report(args, result, metrics, units, figures, batch):
         cells = [key.replace("_", " "), unit, f"{metrics[key]:.4g}"]
         if batch:
             values = np.array([m[key] for m in batch])
-            cells += [f"{np.nanmin(values):.4g}", f"{np.nanmedian(values):.4g}",
-                      f"{np.nanmax(values):.4g}"]
+            finite = values[np.isfinite(values)]  # a run that did not complete has NaN
+            cells += ([f"{f(finite):.4g}" for f in (np.min, np.median, np.max)] if finite.size
+                      else ["n/a"] * 3)
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "Definitions: the module notes of `auv_control.studies.mission_metrics`; "
               "one row per run in metrics.csv.", ""]
@@ -155,14 +157,15 @@ def run(args):
 
     options = {"guidance": args.guidance, "heading": args.heading, "depth": args.depth}
     progress = Progress("mission", "runs")
+    total = 1 if args.runs == 1 else args.runs + 1  # the nominal run, then the Monte Carlo
     result = fly_mission(waypoints, current=current, period=1.0 / args.rate, T=args.horizon,
                          **options)
-    progress(1, args.runs)
+    progress(1, total)
     metrics = result.metrics()
     rows = [("nominal", metrics)]
     batch = []
     if args.runs > 1:
-        batch = mission_monte_carlo(args.runs - 1, waypoints, current=current, box=args.box,
+        batch = mission_monte_carlo(args.runs, waypoints, current=current, box=args.box,
                                     seed=args.seed, period=1.0 / args.rate, T=args.horizon,
                                     progress=lambda done, total: progress(done + 1, total + 1),
                                     **options)
