@@ -15,23 +15,24 @@ def _plan(ax, result):
     for north, east in points[1:, :2]:
         ax.add_patch(_circle(east, north, parts.switch_radius))
     ax.plot(s["y"], s["x"], color=COLOURS[0], label="vehicle")
-    ax.plot(s["y"][0], s["x"][0], ">", color=COLOURS[0], ms=7)
+    ax.plot(s["y"][0], s["x"][0], "o", color=COLOURS[0], ms=6, label="start")
     current = parts.current
     if current is not None and current.speed > 0:
-        north, east, _ = current.velocity_ned
-        span = max(np.ptp(points[:, 0]), np.ptp(points[:, 1]), 1.0)
-        scale = 0.15 * span / current.speed
-        x0, y0 = points[:, 1].min(), points[:, 0].max() + 0.12 * span
-        ax.annotate("", xy=(x0 + scale * east, y0 + scale * north), xytext=(x0, y0),
-                    arrowprops={"arrowstyle": "-|>", "color": COLOURS[1], "lw": 2})
-        ax.text(x0, y0 + 0.03 * span, f"current {current.speed:g} m/s", color=COLOURS[1],
-                fontsize=STYLE["legend.fontsize"])
+        # The current in the legend: an arrow marker turned to where it flows (the plan's
+        # angle from east, counterclockwise, is 90° minus the direction from north).
+        from matplotlib.markers import MarkerStyle
+        from matplotlib.transforms import Affine2D
+
+        direction = np.degrees(current.direction)
+        arrow = MarkerStyle("$\u2192$", transform=Affine2D().rotate_deg(90.0 - direction))
+        ax.plot([], [], linestyle="none", marker=arrow, ms=14, color=COLOURS[1],
+                label=f"current {current.speed:g} m/s toward {direction % 360:.0f}°")
     ax.set_xlabel("east [m]")
     ax.set_ylabel("north [m]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_title(f"plan view: {parts.controllers[0].name.upper()} guidance, switching "
                  f"circles of {parts.switch_radius:g} m")
-    ax.legend(loc="lower right")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), ncols=3)
 
 
 def _circle(x, y, radius):
@@ -56,7 +57,7 @@ def plot_mission(result):
     signals : matplotlib.figure.Figure
         Six rows sharing the time axis [s]: depth z and its reference [m]
         (down positive, drawn downward); cross-track error y_e [m]; heading
-        ψ and ψ_d [deg]; pitch θ [deg]; the rudder and stern-plane angles
+        ψ and ψ_d [deg]; pitch θ and roll φ [deg]; the rudder and stern-plane angles
         with the fin limit [deg]; the thrust [N].
 
     Raises

@@ -66,7 +66,10 @@ LOOKAHEAD = 10.0
 REFERENCE = {"omega": 1.0, "max_rate": float(np.radians(15.0))}
 #: The sliding-mode depth autopilot's poles for the mission [1/s] (faster than
 #: :func:`depth_smc_controller`'s defaults, which let a turn's roll and speed loss move the
-#: depth by up to 0.9 m on the survey; these hold it within 0.2 m).
+#: depth by up to 0.9 m on the survey; these hold it within 0.2 m). Flown, not certified:
+#: with them and the controller's switching gain (eta = 2 m/s) :func:`design_depth_gains`
+#: refuses the design even for the nominal model (the switching part alone exceeds the fin
+#: left beside the trim); the guide says what that means.
 DEPTH_POLES = {"poles": (-0.4, -0.6, -0.8), "integral_pole": -0.2}
 #: Switching radius [m]: twice MSS's 5 m (DESIGN §10), about the turning radius at the
 #: reference's 15°/s (1.48 m/s / 0.26 rad/s = 5.6 m) plus the turn's lag.
@@ -237,8 +240,9 @@ def mission_parts(
         The ocean current (:func:`ocean_current`); default none.
     guidance : {'los', 'ilos', 'alos'}, optional
         Line of sight, integral LOS (default) or 3-D adaptive LOS.
-    heading : {'smc', 'ismc'}, optional
-        The finned heading autopilot (default ``'ismc'``).
+    heading : {'smc', 'ismc', 'pid'}, optional
+        The finned heading autopilot (default ``'ismc'``; ``'pid'`` is
+        :func:`pid_controller` on the model, its default gains).
     depth : {'smc', 'pid'}, optional
         The depth autopilot: sliding mode (default) or the successive-loop PID.
     lookahead : float, optional

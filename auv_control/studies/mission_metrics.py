@@ -1,8 +1,9 @@
 r"""The numbers of a mission: path-following errors, completion, fin use and energy.
 
 Every number is computed from the signals on the output times of a
-:class:`MissionResult` (or of one run of a batch), by the trapezoidal rule
-where it is an integral:
+:class:`MissionResult` (or of one run of a batch): an integral by the
+trapezoidal rule, an RMS as the root of the mean over the output times
+(the time average on :func:`fly_mission`'s uniform grid):
 
 - **cross-track error** ``y_e`` [m], the guidance's own (distance to the
   active leg's line, positive to starboard of the path). A leg's error is
