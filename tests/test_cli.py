@@ -82,6 +82,7 @@ def test_failures_become_exit_codes_and_one_line(monkeypatch, capsys, exception,
         ("cli.mission.GUIDANCE", "studies.mission.GUIDANCE"),
         ("cli.mission.HEADING", "studies.mission.HEADING"),
         ("cli.mission.DEPTH", "studies.mission.DEPTH"),
+        ("cli.mission.DESIGN_BOX", "studies.mission.DESIGN_BOX"),
     ],
 )
 def test_what_the_parsers_show_is_the_studies_own(copy, source):

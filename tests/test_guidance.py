@@ -234,6 +234,20 @@ def test_ilos_in_a_cross_current_drives_the_offset_to_zero():
     np.testing.assert_allclose(kappa * _final(loop, resp)["los_y_int"], offset, rtol=1e-3)
 
 
+def test_los_depth_output_is_the_path_depth_along_the_leg():
+    los = los_guidance([[0, 0, 10], [100, 0, 20], [100, 50, 20]], DELTA, depth=True)
+    assert los.output_labels == ["psi_d", "y_e", "leg", "z_d"]
+    # 30 m along the descending leg (10 m over 100 m), 2 m off it: 10 + 0.3 * 10.
+    np.testing.assert_allclose(los.output(0.0, [0.0], [30.0, 2.0])[3], 13.0, rtol=1e-14)
+    # Before the leg's start and on the level leg: the waypoints' depths.
+    np.testing.assert_allclose(los.output(0.0, [0.0], [-20.0, 0.0])[3], 10.0, rtol=1e-14)
+    np.testing.assert_allclose(los.output(0.0, [1.0], [100.0, 30.0])[3], 20.0, rtol=1e-14)
+    with pytest.raises(ValueError, match=r"depth=True needs waypoints of shape \(n, 3\)"):
+        los_guidance([[0, 0], [100, 0]], DELTA, depth=True)
+    with pytest.raises(TypeError, match="depth must be True or False, got 1"):
+        los_guidance([[0, 0, 1], [100, 0, 1]], DELTA, depth=1)
+
+
 def test_earth_frame_integral_is_the_path_one_on_a_leg_and_turns_with_the_path():
     points = [[0.0, 0.0], [300.0, 0.0], [300.0, 50.0], [0.0, 50.0]]  # north, east, south
     kappa = 0.4

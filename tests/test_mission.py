@@ -105,7 +105,7 @@ def test_the_survey_stays_within_its_numbers_beyond_the_band(survey):
     assert np.min(survey.signals["u"]) > 1.2
 
 
-def _synthetic(y_e, leg, z, delta_r=None):
+def _synthetic(y_e, leg, z, delta_r=None, commands=None):
     parts = mission_parts([[0, 0, 15], [100, 0, 15], [100, 50, 15]])
     n = len(y_e)
     time = np.arange(n, dtype=float)
@@ -114,16 +114,20 @@ def _synthetic(y_e, leg, z, delta_r=None):
                "z_d": np.full(n, 15.0), "x": np.full(n, 100.0), "y": np.linspace(0, 50, n),
                "u": np.ones(n), "thrust": np.full(n, 2.0),
                "delta_r": zeros if delta_r is None else np.asarray(delta_r), "delta_s": zeros}
+    if commands is not None:
+        signals.update(delta_r_c=np.asarray(commands), delta_s_c=zeros)
     return MissionResult(time, signals, parts, 0.05, None)
 
 
 def test_metrics_by_hand():
-    # Leg 0: 3 m off until t = 2, then 0.5 m; leg 1: acquired at once, 0.1 m off.
+    # Leg 0: 3 m off until t = 2, then 0.5 m; leg 1: acquired at once, 0.1 m off. A dwell of
+    # 1 s: leg 0 is in the band from t = 2 to its last time, 3; leg 1 from 4 to 6.
     y_e = [3.0, 3.0, 0.5, 0.5, 0.1, 0.1, 0.1]
     leg = [0, 0, 0, 0, 1, 1, 1]
     z = [15.0, 15.0, 15.2, 15.0, 14.9, 15.0, 15.0]
     limit = np.radians(13.6)
-    m = mission_metrics(_synthetic(y_e, leg, z, delta_r=[0, limit, limit, 0, 0, 0, 0]))
+    m = mission_metrics(_synthetic(y_e, leg, z, delta_r=[0, limit, limit, 0, 0, 0, 0]),
+                        dwell=1.0)
     counted = np.array([0.5, 0.5, 0.1, 0.1, 0.1])
     assert m["cross_track_rms"] == pytest.approx(np.sqrt(np.mean(counted**2)))
     assert m["cross_track_max"] == 0.5 and m["cross_track_max_all"] == 3.0
@@ -132,12 +136,33 @@ def test_metrics_by_hand():
     assert m["depth_error_max"] == pytest.approx(0.2)
     assert m["depth_error_rms"] == pytest.approx(np.sqrt((0.04 + 0.01) / 5))
     assert m["rudder_time_at_limit"] == 2.0 and m["rudder_max"] == pytest.approx(13.6)
-    assert m["energy"] == pytest.approx(2.0 * 6.0)  # thrust 2 N at 1 m/s for 6 s
+    assert m["thrust_work"] == pytest.approx(2.0 * 5.0)  # 2 N at 1 m/s until t = 5
+    assert (m["legs_acquired"], m["legs_total"]) == (2, 2)
     # On the last leg (north 100, east 0 -> 50) within the switching radius of its end:
     # y = 50 * 6/6 at t = 6 is 0 m to go; y = 41.67 at t = 5 is 8.3 m < 10 m.
     assert m["time_to_complete"] == 5.0
     with pytest.raises(ValueError, match="acquisition must be > 0"):
         mission_metrics(_synthetic(y_e, leg, z), acquisition=0.0)
+    with pytest.raises(ValueError, match="dwell must be >= 0"):
+        mission_metrics(_synthetic(y_e, leg, z), dwell=-1.0)
+
+
+def test_a_leg_in_the_band_for_less_than_the_dwell_is_not_acquired():
+    # 5 m off for 99 s, in the band at the last second only: not acquired with the 5 s dwell,
+    # so its whole time counts (one sample must not flip the verdict).
+    y_e = [5.0] * 99 + [0.99]
+    m = mission_metrics(_synthetic(y_e, [0] * 100, [15.0] * 100))
+    assert m["acquisition_time_max"] == np.inf and m["legs_acquired"] == 0
+    assert m["cross_track_rms"] == pytest.approx(np.sqrt((99 * 25 + 0.99**2) / 100))
+
+
+def test_time_at_the_limit_is_the_command_beyond_it():
+    limit = np.radians(13.6)
+    commands = [0.0, 2 * limit, limit, 0.5 * limit, 0.0, 0.0, 0.0]
+    fins = [0.0, 0.99 * limit, 0.999 * limit, 0.6 * limit, 0.0, 0.0, 0.0]  # a lag: never there
+    m = mission_metrics(_synthetic([0.1] * 7, [0] * 7, [15.0] * 7, delta_r=fins,
+                                   commands=commands))
+    assert m["rudder_time_at_limit"] == 2.0 and m["stern_time_at_limit"] == 0.0
 
 
 def test_a_leg_never_acquired_counts_whole():
@@ -153,6 +178,8 @@ def test_a_leg_never_acquired_counts_whole():
     ({"current": 0.3}, TypeError, "current must be an OceanCurrent"),
     ({"lookahead": -1.0}, ValueError, "lookahead must be > 0"),
     ({"waypoints": [[0, 0], [1, 1]]}, ValueError, r"waypoints must be an array of shape \(n, 3\)"),
+    ({"waypoints": [[0, 0, -5], [100, 0, 5]]}, ValueError, r"depths >= 0 m.*waypoints\[0\]"),
+    ({"waypoints": "path.csv"}, TypeError, r"waypoints must be an array of numbers"),
 ])
 def test_mission_parts_errors(kwargs, error, match):
     with pytest.raises(error, match=match):
@@ -166,6 +193,28 @@ def test_every_guidance_and_autopilot_flies_a_short_leg():
                           depth=depth, T=60.0)
         assert np.max(np.abs(res.signals["z"] - 15.0)) < 0.5, (guidance, heading, depth)
         assert np.max(np.abs(res.signals["y_e"])) < 5.0, (guidance, heading, depth)
+
+
+def test_a_varying_current_is_fed_to_the_plant_and_a_dive_is_flown():
+    points = [[0.0, 0.0, 10.0], [150.0, 0.0, 14.0]]  # a 4 m dive along the leg
+    still = fly_mission(points, T=30.0, guidance="los")
+    varying = ocean_current(0.3, np.pi / 2, time_constant=20.0, sigma=0.1, seed=3)
+    moved = fly_mission(points, T=30.0, guidance="los", current=varying)
+    # The plant's V_c input is the current's own seeded series: the vehicle drifts east.
+    assert moved.response.inputs[moved.response.input_labels.index("V_c")] == pytest.approx(
+        varying.speed_series(moved.time))
+    assert np.max(np.abs(moved.signals["y"] - still.signals["y"])) > 1.0
+    # The LOS depth reference follows the path down the leg (10 m + 4 m x along / 150 m).
+    along = np.clip(moved.signals["x"] / 150.0, 0.0, 1.0)
+    np.testing.assert_allclose(moved.signals["z_d"], 10.0 + 4.0 * along, atol=1e-9)
+    with pytest.raises(ValueError, match="mission_monte_carlo draws constant currents"):
+        mission_monte_carlo(2, points, current=varying)
+
+
+def test_the_depth_pid_starts_at_its_trim_in_a_vertical_current():
+    points = [[0.0, 0.0, 15.0], [120.0, 0.0, 15.0]]
+    res = fly_mission(points, T=20.0, depth="pid", current=ocean_current(0.0, 0.0, 0.1))
+    assert np.max(np.abs(res.signals["z"] - 15.0)) < 0.05  # a trim start: nothing to settle
 
 
 def test_monte_carlo_is_seeded_and_draws_the_current():
@@ -226,6 +275,7 @@ def test_command_monte_carlo_adds_its_runs_to_the_nominal(tmp_path, capsys):
 @pytest.mark.parametrize("argv, match", [
     (["--current", "0.3"], "give SPEED DIRECTION"),
     (["--current", "-1", "0"], "SPEED must be >= 0"),
+    (["--current", "0.3", "abc"], "argument --current: must be a number, got 'abc'"),
     (["--waypoints", "missing.csv"], "missing.csv"),
 ])
 def test_command_errors(tmp_path, capsys, argv, match):

@@ -131,5 +131,5 @@ def test_dask_workers_load_the_kernel_compiled_here(dask_client):
     here = compile_loop(batch_loop(blocks["plant"], blocks["controller"],
                                    blocks["actuator"])[0]).path
     _study(("finned", "compiled"), executor=dask_client.get_executor())
-    loaded = dask_client.run(lambda: [str(path) for _, path in _kernel._LOADED.values()])
+    loaded = dask_client.run(lambda: [module.__file__ for module in _kernel._LOADED.values()])
     assert {path for paths in loaded.values() for path in paths} == {str(here)}

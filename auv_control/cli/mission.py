@@ -1,5 +1,6 @@
 """``auv-control mission``: waypoints flown by the 6-DOF REMUS 100 under its autopilots."""
 
+import argparse
 import io
 import math
 
@@ -25,10 +26,16 @@ DEPTH = ("smc", "pid")
 
 FIGURES = ("mission_plan", "mission_signals")
 
+#: The box the heading gains are designed for (``mission_parts``' default ``design_box``).
+DESIGN_BOX = 0.08
+
 
 def _current(values):
     """``--current SPEED DIRECTION [VERTICAL]``: m/s, degrees (toward, from north), m/s."""
-    numbers = [_number(float, v) for v in values]
+    try:
+        numbers = [_number(float, v) for v in values]
+    except argparse.ArgumentTypeError as err:
+        raise UsageError(f"argument --current: {err}") from None
     if len(numbers) not in (2, 3) or not all(math.isfinite(v) for v in numbers):
         raise UsageError(f"argument --current: give SPEED DIRECTION [VERTICAL] (finite "
                          f"numbers), got {' '.join(values)}")
@@ -125,6 +132,15 @@ def _report(args, result, metrics, units, figures, batch):
             cells += ([f"{f(finite):.4g}" for f in (np.min, np.median, np.max)] if finite.size
                       else ["n/a"] * 3)
         lines.append("| " + " | ".join(cells) + " |")
+    if batch:
+        done = sum(np.isfinite(m["time_to_complete"]) for m in batch)
+        short = sum(m["legs_acquired"] < m["legs_total"] for m in batch)
+        lines += ["", f"Monte Carlo: {done} of {len(batch)} runs completed the path; "
+                  f"{short} of {len(batch)} left a leg unacquired. The columns min, median "
+                  "and max are over the runs where the number is finite (a run that did "
+                  "not complete has no time to complete; a leg never acquired makes the "
+                  "acquisition time infinite). The heading gains are designed for a "
+                  f"±{100 * DESIGN_BOX:g} % box and flown on the ±{100 * args.box:g} % one."]
     lines += ["", "Definitions: the module notes of `auv_control.studies.mission_metrics`; "
               "one row per run in metrics.csv.", ""]
     return "\n".join(lines)
@@ -151,6 +167,10 @@ def run(args):
         except OSError as err:
             raise UsageError(f"argument --waypoints: cannot read {args.waypoints}: "
                              f"{err.strerror}") from None
+        if waypoints.shape[1] != 3:
+            raise UsageError(f"argument --waypoints: {args.waypoints} has "
+                             f"{waypoints.shape[1]} columns; a mission needs north, east, "
+                             "depth [m] on each line")
     out = OutputDir(args.out, force=args.force, command="mission")
     figures = [f"{name}.{args.format}" for name in FIGURES]
     out.check([*figures, "metrics.csv", "report.md"])

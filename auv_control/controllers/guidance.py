@@ -243,14 +243,14 @@ def _check_heading(value):
 
 
 def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, switch_rate=1.0,
-                 initial_heading=None, integral_frame="path", name="los"):
+                 initial_heading=None, integral_frame="path", depth=False, name="los"):
     r"""Build a LOS (or integral LOS) guidance block for straight legs between waypoints.
 
     Parameters
     ----------
     waypoints : array_like, shape (n, 2) or (n, 3)
-        North, east [m] (and depth, ignored) of the waypoints, ``n >= 2``;
-        consecutive waypoints must differ in north or east.
+        North, east [m] (and depth [m], read with `depth`) of the waypoints,
+        ``n >= 2``; consecutive waypoints must differ in north or east.
     lookahead : float
         Look-ahead distance :math:`\Delta` [m], > 0 (typically 5-20 m for a
         1.6 m vehicle; MSS's REMUS mission uses 20 m).
@@ -284,6 +284,11 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
         turns with the path, so a current's cross component is already
         compensated on a reversed leg (its sign flips with :math:`n_k`) and
         on a leg along the current (where it is zero).
+    depth : bool, optional
+        Also output ``z_d`` [m], the depth of the path where the vehicle is
+        along the active leg, :math:`z_k + \mathrm{clip}(x_e / L_k, 0, 1)
+        (z_{k+1} - z_k)` (``L_k`` the leg's horizontal length), for a depth
+        autopilot (default False); needs waypoints of shape ``(n, 3)``.
     name : str, optional
         System name (default ``'los'``).
 
@@ -293,7 +298,8 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
         Inputs ``x``, ``y`` (north, east position [m]); outputs ``psi_d``
         (desired heading [rad], unwrapped), ``y_e`` (cross-track error [m],
         positive to starboard of the path) and ``leg`` (index of the active
-        leg, 0 to ``n - 2``, as a float). States ``leg`` and, when
+        leg, 0 to ``n - 2``, as a float), then ``z_d`` [m] with `depth`.
+        States ``leg`` and, when
         ``integral_gain > 0``, ``y_int`` [s] (or ``w_n``, ``w_e`` [s] in the
         earth frame). Parameters ``los_lookahead``,
         ``los_switch_rate`` and, with the integral, ``los_kappa``. The outputs
@@ -371,7 +377,12 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
     points = _check_waypoints("waypoints", waypoints, (2, 3))
     lookahead = check_real("lookahead", lookahead, positive=True)
     kappa = check_real("integral_gain", integral_gain, nonnegative=True)
-    path = _Path(points[:, :2], _check_heading(initial_heading))
+    if not isinstance(depth, bool):
+        raise TypeError(f"depth must be True or False, got {depth!r}")
+    if depth and points.shape[1] != 3:
+        raise ValueError(f"depth=True needs waypoints of shape (n, 3) (north, east, depth "
+                         f"[m]), got shape {points.shape}")
+    path = _Path(points if depth else points[:, :2], _check_heading(initial_heading))
     radius = _check_switch_radius(switch_radius, path.table["length_h"])
     rate = check_real("switch_rate", switch_rate, positive=True)
     check_name("name", name)
@@ -408,7 +419,12 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
     def output(t, x, u, p):
         leg, active, y_e, steer, _ = guide(x, u, p)
         psi_d = path.pick(active, "angle_h") - np.arctan(steer / p["los_lookahead"])
-        return [psi_d, y_e, active]
+        if not depth:
+            return [psi_d, y_e, active]
+        # The leg's depth change is -sin(pi_v) times its 3-D length (pi_v > 0 climbing).
+        along = _horizontal(path, active, u[0], u[1])[0] / path.pick(active, "length_h")
+        change = -path.pick(active, "sin_v") * path.pick(active, "length")
+        return [psi_d, y_e, active, path.pick(active, "down") + np.clip(along, 0.0, 1.0) * change]
 
     params = {"los_lookahead": lookahead, "los_switch_rate": rate}
     if integral:
@@ -416,7 +432,7 @@ def los_guidance(waypoints, lookahead, *, integral_gain=0.0, switch_radius=5.0, 
     return Block(
         name,
         inputs=["x", "y"],
-        outputs=["psi_d", "y_e", "leg"],
+        outputs=["psi_d", "y_e", "leg", *(("z_d",) if depth else ())],
         states=["leg", *(("w_n", "w_e") if earth else ("y_int",) if integral else ())],
         update=update,
         output=output,

@@ -71,6 +71,8 @@ REFERENCE = {"omega": 1.0, "max_rate": float(np.radians(15.0))}
 #: refuses the design even for the nominal model (the switching part alone exceeds the fin
 #: left beside the trim); the guide says what that means.
 DEPTH_POLES = {"poles": (-0.4, -0.6, -0.8), "integral_pole": -0.2}
+#: The relative uncertainty the heading gains are designed for (:func:`design_sliding_gains`).
+DESIGN_BOX = 0.08
 #: Switching radius [m]: twice MSS's 5 m (DESIGN §10), about the turning radius at the
 #: reference's 15°/s (1.48 m/s / 0.26 rad/s = 5.6 m) plus the turn's lag.
 SWITCH_RADIUS = 10.0
@@ -214,17 +216,25 @@ def _renamed(system, old, new):
 def _waypoints(waypoints):
     if waypoints is None:
         return survey_waypoints()
-    points = np.asarray(waypoints, dtype=float)
+    try:
+        points = np.asarray(waypoints, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"waypoints must be an array of numbers of shape (n, 3) (north, east, "
+                        f"depth [m]), got {waypoints!r:.80}") from None
     if points.ndim != 2 or points.shape[1] != 3 or len(points) < 2:
         raise ValueError(f"waypoints must be an array of shape (n, 3) with n >= 2 (north, "
                          f"east, depth [m]), got shape {points.shape}")
+    if not np.all(np.isfinite(points)) or np.any(points[:, 2] < 0):
+        row = int(np.argmax(~np.all(np.isfinite(points), axis=1) | (points[:, 2] < 0)))
+        raise ValueError(f"waypoints must be finite with depths >= 0 m (below the surface); "
+                         f"waypoints[{row}] = {points[row].tolist()}")
     return points
 
 
 def mission_parts(
     waypoints=None, *, params=None, model=None, current=None, guidance="ilos", heading="ismc",
-    depth="smc", lookahead=LOOKAHEAD, switch_radius=SWITCH_RADIUS, box=0.08,
-    reference=REFERENCE, depth_options=None,
+    depth="smc", lookahead=LOOKAHEAD, switch_radius=SWITCH_RADIUS,
+    reference=REFERENCE, depth_options=None, design_box=None,
 ):
     """Build the plant, guidance, autopilots and actuators of a mission.
 
@@ -246,23 +256,24 @@ def mission_parts(
     depth : {'smc', 'pid'}, optional
         The depth autopilot: sliding mode (default) or the successive-loop PID.
     lookahead : float, optional
-        Look-ahead distance [m], > 0 (default :data:`LOOKAHEAD`, 10).
+        Look-ahead distance [m], > 0 (default ``LOOKAHEAD``, 10).
     switch_radius : float, optional
-        Waypoint switching radius [m], > 0 (default :data:`SWITCH_RADIUS`, 10).
+        Waypoint switching radius [m], > 0 (default ``SWITCH_RADIUS``, 10).
     reference : dict or None, optional
         :func:`reference_model`'s ``omega`` [rad/s] and ``max_rate`` [rad/s]
         between the LOS heading (renamed ``psi_ref``) and the heading
         autopilot, which then takes its ``psi_d``, ``r_d`` and ``rdot_d``
-        (feedforward); default :data:`REFERENCE` (1 rad/s, 15°/s). None: the
+        (feedforward); default ``REFERENCE`` (1 rad/s, 15°/s). None: the
         LOS heading drives the autopilot directly. ALOS has its own observer
         and takes none.
     depth_options : dict, optional
         Keywords of the depth autopilot's builder; default
-        :data:`DEPTH_POLES` for ``depth='smc'``, none for ``'pid'``.
-    box : float, optional
+        ``DEPTH_POLES`` for ``depth='smc'``, none for ``'pid'``.
+    design_box : float, optional
         The relative uncertainty the heading gains are designed for, in
-        [0, 1) (default 0.08, about the largest the helper accepts for the
-        ISMC at the trim speed; see :func:`design_sliding_gains`).
+        [0, 1) (default ``DESIGN_BOX`` = 0.08, about the largest the helper
+        accepts for the ISMC at the trim speed; see :func:`design_sliding_gains`). A Monte
+        Carlo over a wider box flies gains not designed for it.
 
     Returns
     -------
@@ -297,15 +308,15 @@ def mission_parts(
 
     plant = remus6dof_plant(params, current=current)
     u_trim = float(remus6dof_trim(remus6dof_plant(model)).states[0])
-    limit = model.delta_max
+    limit = params.delta_max  # the fins' own limit (the controllers know the model's)
     if guidance == "alos":
         guide = alos_guidance(points, lookahead, switch_radius=switch_radius)
         inputs = {"u_d": u_trim}
     else:
         integral = {"integral_gain": ilos_gain(u_trim), "integral_frame": "earth"}
-        guide = los_guidance(points[:, :2], lookahead, switch_radius=switch_radius,
+        guide = los_guidance(points, lookahead, switch_radius=switch_radius, depth=True,
                              name=guidance, **(integral if guidance == "ilos" else {}))
-        inputs = {"u_d": u_trim, "z_d": float(points[0, 2])}
+        inputs = {"u_d": u_trim}
     command = {"output": "delta_r_c"}
     smooth = reference is not None and guidance != "alos"
     if smooth:
@@ -316,7 +327,8 @@ def mission_parts(
         gains = dict(pilot.params)
     else:
         a1, a2 = HEADING_SURFACE[heading]
-        design = design_sliding_gains(model, u0=u_trim, box=box, a1=a1, a2=a2)
+        design_box = DESIGN_BOX if design_box is None else design_box
+        design = design_sliding_gains(model, u0=u_trim, box=design_box, a1=a1, a2=a2)
         gains = {"a1": a1, "beta": design.beta, "eps": design.eps}
         if heading == "ismc":
             gains["a2"] = a2
@@ -375,13 +387,15 @@ class MissionResult:
     period: float
     response: object
 
-    def metrics(self, acquisition=1.0):
+    def metrics(self, acquisition=1.0, dwell=5.0):
         """The mission's numbers (:func:`mission_metrics`).
 
         Parameters
         ----------
         acquisition : float, optional
             The cross-track band [m] that marks a leg as acquired (default 1).
+        dwell : float, optional
+            How long [s] the error must stay in the band (default 5).
 
         Returns
         -------
@@ -397,7 +411,7 @@ class MissionResult:
         """
         from .mission_metrics import mission_metrics
 
-        return mission_metrics(self, acquisition=acquisition)
+        return mission_metrics(self, acquisition=acquisition, dwell=dwell)
 
     def plot(self):
         """The plan view and the signals (:func:`plot_mission`).
@@ -436,10 +450,14 @@ def _depth_guess(parts, autopilots):
     pid = [c for c in autopilots if {"z_int", "theta_int"} <= set(c.state_labels)]
     if not pid:
         return {}
-    plant = remus6dof_plant(parts.model)
+    gains = pid[0].params
+    if gains["kp_z"] == 0 or gains["ki_theta"] == 0:
+        return {}  # no integral holds the trim there: trim_start searches from zeros
+    current = parts.current
+    plant = remus6dof_plant(parts.model, current=None if current is None or current.varying
+                            else current)  # a vertical current changes the trim
     op = remus6dof_trim(plant)
     trim = dict(zip(plant.state_labels, op.states, strict=True))
-    gains = pid[0].params
     return {f"{pid[0].name}_z_int": trim["theta"] * gains["T_z"] / gains["kp_z"],
             f"{pid[0].name}_theta_int": (op.inputs[1] - gains["k_w"] * trim["w"])
             / gains["ki_theta"]}
@@ -500,7 +518,7 @@ def fly_mission(
         The engine of :func:`simulate_sampled` (default ``'auto'``).
     **options
         More keywords of :func:`mission_parts` (``lookahead``,
-        ``switch_radius``, ``box``).
+        ``switch_radius``, ``design_box``, ...).
 
     Returns
     -------
@@ -529,15 +547,18 @@ def fly_mission(
     T = (_horizon(parts.waypoints, parts.u_trim) if T is None
          else check_real("T", T, positive=True))
     times = np.arange(0.0, T + dt / 2, dt)
+    inputs = dict(parts.inputs)
+    if current is not None and current.varying:  # the plant's input V_c: its seeded series
+        inputs["V_c"] = current.speed_series(times)
     resp = simulate_sampled(parts.plant, list(parts.controllers), times, period=period,
                             actuator=list(parts.actuators), x0=_initial_state(parts),
-                            inputs=parts.inputs, engine=engine)
+                            inputs=inputs, engine=engine)
     return MissionResult(times, _signals(resp, parts), parts, period, resp)
 
 
-#: The signals a MissionResult keeps, by their loop names.
+#: The signals a MissionResult keeps, by their loop names (the fins' commands too).
 _SIGNALS = ("x", "y", "z", "psi", "theta", "phi", "u", "delta_r", "delta_s", "thrust",
-            "psi_d", "y_e", "leg", "z_d")
+            "psi_d", "y_e", "leg", "z_d", "delta_r_c", "delta_s_c")
 
 
 def _signals(resp, parts):
@@ -625,6 +646,10 @@ def mission_monte_carlo(
     box = check_real("box", box, nonnegative=True)
     if box >= 1:
         raise ValueError(f"box must be in [0, 1), got {box!r}")
+    if current is not None and current.varying:
+        raise ValueError(f"mission_monte_carlo draws constant currents (speed and direction "
+                         f"per run); got a varying current (sigma = {current.sigma!r} m/s): "
+                         "give ocean_current(speed, direction) or fly it with fly_mission")
     parts = mission_parts(waypoints, params=params, current=current, **options)
     period = check_real("period", period, positive=True)
     dt = check_real("dt", dt, positive=True)
