@@ -145,7 +145,7 @@ class MissionParts:
         Rudder, stern planes and propeller.
     inputs : dict
         The loop inputs the mission holds constant: ``u_d`` [m/s] (the
-        trim's speed) and, without 3-D guidance, ``z_d`` [m].
+        trim's speed); the guidance gives ``z_d``.
     waypoints : ndarray, shape (n, 3)
         North, east, depth [m].
     current : OceanCurrent or None
@@ -200,7 +200,7 @@ class MissionParts:
         >>> from auv_control import mission_parts
         >>> loop = mission_parts().loop()
         >>> loop.input_labels
-        ['z_d', 'd', 'u_d']
+        ['u_d', 'd']
         """
         return closed_loop(self.plant, list(self.controllers), name=name,
                            actuators=list(self.actuators))
@@ -365,7 +365,9 @@ class MissionResult:
     signals : dict of ndarray
         By name: ``x``, ``y``, ``z`` [m], ``psi``, ``theta``, ``phi`` [rad],
         ``u`` [m/s], ``psi_d`` [rad], ``z_d`` [m], ``y_e`` [m] (cross-track
-        error), ``delta_r``, ``delta_s`` [rad], ``thrust`` [N], ``leg``.
+        error), ``delta_r``, ``delta_s`` [rad] (the fins) and
+        ``delta_r_c``, ``delta_s_c`` [rad] (their commands), ``thrust`` [N],
+        ``leg``.
     parts : MissionParts
     period : float
         The autopilot's sampling period [s].
@@ -378,7 +380,7 @@ class MissionResult:
     >>> from auv_control import fly_mission
     >>> res = fly_mission([[0, 0, 15], [60, 0, 15]], T=5.0)
     >>> res.time[-1], sorted(res.signals)[:4]
-    (np.float64(5.0), ['delta_r', 'delta_s', 'leg', 'phi'])
+    (np.float64(5.0), ['delta_r', 'delta_r_c', 'delta_s', 'delta_s_c'])
     """
 
     time: np.ndarray
