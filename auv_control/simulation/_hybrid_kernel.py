@@ -39,7 +39,15 @@ import numpy as np
 
 from ..blocks.protocol import ModelRangeError
 from ..blocks.trace import TraceError, trace_block
-from .kernel import DIVERGED, FINISHED, TOO_SMALL_STEP, _rk45, compiled_available, load_source
+from .kernel import (
+    DIVERGED,
+    FINISHED,
+    TOO_SMALL_STEP,
+    _interval,
+    _rk45,
+    compiled_available,
+    load_source,
+)
 from .response import SimulationError
 
 __all__: list[str] = []
@@ -72,16 +80,11 @@ def _sampled_integrator(update, output, c_update, c_output, njit, module, n_side
         for m in range(free.size):
             u[free[m]] = uv[i, m, 0]
 
+    interval = _interval(jit)
+
     @jit
     def tabled(t, u, free, i, tu, uv, at):
-        n = tu.size
-        j = at[0]  # the interval of the last time read, moved to that of t
-        while j < n - 2 and tu[j + 1] < t:
-            j += 1
-        while j > 0 and tu[j] >= t:
-            j -= 1
-        at[0] = j
-        x = (t - tu[j]) / (tu[j + 1] - tu[j])
+        j, x = interval(t, tu, at)
         for m in range(free.size):
             u[free[m]] = uv[i, m, j] * (1.0 - x) + uv[i, m, j + 1] * x
 

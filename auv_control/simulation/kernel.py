@@ -241,6 +241,30 @@ def _rk45(rhs, jit, inline=True):
     return first_step, step, dense_coefficients, dense
 
 
+def _interval(jit):
+    """The compiled ``interval(t, tu, at) -> (j, x)`` of a table's linear interpolation.
+
+    ``j`` is the interval ``(tu[j], tu[j + 1]]`` holding ``t``, as
+    ``np.searchsorted(tu, t) - 1`` clipped to ``[0, n - 2]`` finds it
+    (python-control's convention), moved there from the last one, ``at[0]``
+    (the stages of a run move forward but for rejected steps); ``x`` is the
+    fraction of the interval at ``t``. Shared by both kernels' tables.
+    """
+
+    @functools.partial(jit, inline="always")
+    def interval(t, tu, at):
+        n = tu.size
+        j = at[0]
+        while j < n - 2 and tu[j + 1] < t:
+            j += 1
+        while j > 0 and tu[j] >= t:
+            j -= 1
+        at[0] = j
+        return j, (t - tu[j]) / (tu[j + 1] - tu[j])
+
+    return interval
+
+
 def _integrator(update, output, njit, module, table=False):
     """The per-run RK45 loop over a batch, calling the compiled `update` and `output`.
 
@@ -264,20 +288,12 @@ def _integrator(update, output, njit, module, table=False):
         for k in range(u.size):
             u[k] = uc[i, k] + ua[i, k] * np.cos(uw[i, k] * t) if ua[i, k] != 0.0 else uc[i, k]
 
+    interval = _interval(jit)
+
     @jit
     def tabled(t, u, i, uc, ua, uw, tu, uv, at):
         constants(t, u, i, uc, ua, uw, tu, uv, at)
-        n = tu.size
-        # The interval (tu[j], tu[j + 1]] holding t, as np.searchsorted(tu, t) - 1 clipped
-        # to [0, n - 2] finds it (python-control's convention), from the last one: the
-        # stages of a run move forward but for rejected steps.
-        j = at[0]
-        while j < n - 2 and tu[j + 1] < t:
-            j += 1
-        while j > 0 and tu[j] >= t:
-            j -= 1
-        at[0] = j
-        x = (t - tu[j]) / (tu[j + 1] - tu[j])
+        j, x = interval(t, tu, at)
         for k in range(u.size):
             u[k] += uv[i, k, j] * (1.0 - x) + uv[i, k, j + 1] * x
 
