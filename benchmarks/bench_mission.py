@@ -17,9 +17,11 @@ samples, each an RK45 solve of the plant side over the sample interval.
   process, the compiled kernel already in the cache (its first compile is
   timed apart): building the parts, the trim start, the simulation and the
   signals; wall time, the minimum of the repeats;
-- **the compiled limit**: the same loop's sampled kernel alone
-  (``simulate_sampled(..., engine='compiled')`` on the parts and start of the
-  run above), CPU time per run;
+- **the compiled limit**: the same loop's sampled kernel alone, per run: a
+  batch of 100 runs of the nominal vehicle
+  (``simulate_sampled_batch(..., engine='compiled')`` on the parts and start
+  of the run above), CPU time over 100 (what the machine code costs a run,
+  without the mission's set-up and metrics);
 - **the Monte Carlo**: ``mission_monte_carlo(N, ...)`` over the ±20 % box of
   the hydrodynamic coefficients and currents of up to 0.3 m/s in any
   direction, in the compiled engine, batches of 100 runs; wall time per run,
@@ -46,7 +48,12 @@ import time
 
 import numpy as np
 
-from auv_control import fly_mission, mission_monte_carlo, ocean_current, simulate_sampled
+from auv_control import (
+    fly_mission,
+    mission_monte_carlo,
+    ocean_current,
+    simulate_sampled_batch,
+)
 from auv_control.studies.mission import _initial_state
 
 CURRENT = ocean_current(0.3, np.pi / 2)
@@ -105,23 +112,28 @@ def main():
         f"({numpy_time / single:.0f}x)")
     parts = compiled.parts
     start = _initial_state(parts)
-    times = compiled.time
+    labels = parts.loop().state_labels
+    x0 = [start.get(label, 0.0) for label in labels]
+    n_limit = 100
+    nominal = {"V_c": np.full(n_limit, CURRENT.speed),
+               "beta_c": np.full(n_limit, CURRENT.direction)}
     cpu = []
     for _ in range(args.repeats):
         t0 = time.process_time()
-        simulate_sampled(parts.plant, list(parts.controllers), times, period=PERIOD,
-                         actuator=list(parts.actuators), x0=start, inputs=parts.inputs,
-                         engine="compiled")
+        simulate_sampled_batch(parts.plant, list(parts.controllers), compiled.time,
+                               period=PERIOD, actuator=list(parts.actuators), x0=x0,
+                               inputs=parts.inputs, params=nominal, engine="compiled")
         cpu.append(time.process_time() - t0)
-    limit = min(cpu)
-    say(f"the compiled limit (the sampled kernel alone, one run): {limit:.3f} s CPU")
+    limit = min(cpu) / n_limit
+    say(f"the compiled limit (the sampled kernel alone, a batch of {n_limit}): {limit:.4f} s "
+        "CPU per run")
     wall, batch = _wall(mission_monte_carlo, runs, current=CURRENT, T=horizon,
                         engine="compiled")
     per_run = wall / runs
     rms = np.array([m["cross_track_rms"] for m in batch])
     say(f"Monte Carlo, {runs} runs (±20 % box, currents to 0.3 m/s in any direction), "
-        f"compiled: {wall:.0f} s wall, {per_run:.3f} s per run = {per_run / limit:.2f}x the "
-        f"limit")
+        f"compiled: {wall:.0f} s wall, {per_run:.4f} s per run = {per_run / limit:.2f}x the "
+        f"limit (the rest: the draws, the batches' set-up, the metrics of each run)")
     say(f"  cross-track RMS after acquisition over the runs: median {np.median(rms):.2f} m, "
         f"95th percentile {np.percentile(rms, 95):.2f} m, largest {np.max(rms):.2f} m")
     if args.out:
