@@ -309,14 +309,14 @@ def mission_parts(
     plant = remus6dof_plant(params, current=current)
     u_trim = float(remus6dof_trim(remus6dof_plant(model)).states[0])
     limit = params.delta_max  # the fins' own limit (the controllers know the model's)
+    # Every guidance gives psi_d (or psi_ref) and the path's depth z_d; the speed is held.
+    inputs = {"u_d": u_trim}
     if guidance == "alos":
         guide = alos_guidance(points, lookahead, switch_radius=switch_radius)
-        inputs = {"u_d": u_trim}
     else:
         integral = {"integral_gain": ilos_gain(u_trim), "integral_frame": "earth"}
         guide = los_guidance(points, lookahead, switch_radius=switch_radius, depth=True,
                              name=guidance, **(integral if guidance == "ilos" else {}))
-        inputs = {"u_d": u_trim}
     command = {"output": "delta_r_c"}
     smooth = reference is not None and guidance != "alos"
     if smooth:
