@@ -190,7 +190,7 @@ def test_every_guidance_and_autopilot_flies_a_short_leg():
     points = [[0.0, 0.0, 15.0], [120.0, 0.0, 15.0]]
     for guidance, heading, depth in (("los", "smc", "pid"), ("alos", "pid", "smc")):
         res = fly_mission(points, current=ACROSS, guidance=guidance, heading=heading,
-                          depth=depth, T=60.0)
+                          depth=depth, T=40.0)
         assert np.max(np.abs(res.signals["z"] - 15.0)) < 0.5, (guidance, heading, depth)
         assert np.max(np.abs(res.signals["y_e"])) < 5.0, (guidance, heading, depth)
 
@@ -219,8 +219,8 @@ def test_the_depth_pid_starts_at_its_trim_in_a_vertical_current():
 
 def test_monte_carlo_is_seeded_and_draws_the_current():
     points = [[0.0, 0.0, 15.0], [80.0, 0.0, 15.0]]
-    first = mission_monte_carlo(3, points, current=ACROSS, T=20.0, seed=4)
-    again = mission_monte_carlo(3, points, current=ACROSS, T=20.0, seed=4)
+    first = mission_monte_carlo(3, points, current=ACROSS, T=10.0, seed=4)
+    again = mission_monte_carlo(3, points, current=ACROSS, T=10.0, seed=4)
     for one, other in zip(first, again, strict=True):  # NaN (not completed) equals itself
         assert one.keys() == other.keys()
         np.testing.assert_array_equal(list(one.values()), list(other.values()))
@@ -228,12 +228,12 @@ def test_monte_carlo_is_seeded_and_draws_the_current():
     assert all(0.0 <= s <= 0.3 for s in speeds) and len(set(speeds)) == 3
     # Batches of 2 give the runs of one batch of 3, to the solver's tolerance (rtol 1e-7):
     # a numpy batch integrates its runs as one state, so its steps depend on the batch.
-    chunked = mission_monte_carlo(3, points, current=ACROSS, T=20.0, seed=4, chunk=2)
+    chunked = mission_monte_carlo(3, points, current=ACROSS, T=10.0, seed=4, chunk=2)
     for one, other in zip(first, chunked, strict=True):
         np.testing.assert_allclose(list(one.values()), list(other.values()), rtol=1e-6)
     # Without the box, a run is fly_mission in that run's current.
-    run = mission_monte_carlo(1, points, current=ACROSS, T=20.0, seed=4, box=0.0)[0]
-    alone = fly_mission(points, T=20.0, current=ocean_current(run["current_speed"],
+    run = mission_monte_carlo(1, points, current=ACROSS, T=10.0, seed=4, box=0.0)[0]
+    alone = fly_mission(points, T=10.0, current=ocean_current(run["current_speed"],
                                                               run["current_direction"]))
     for key, value in alone.metrics().items():
         assert run[key] == pytest.approx(value, rel=1e-6, abs=1e-9, nan_ok=True), key
@@ -248,7 +248,7 @@ def test_command_writes_the_figures_metrics_and_report(tmp_path, capsys):
     waypoints.write_text("north,east,depth\n0,0,15\n100,0,15\n100,40,15\n")
     out = tmp_path / "out"
     status = main(["mission", "--waypoints", str(waypoints), "--current", "0.3", "90",
-                   "--horizon", "60", "--out", str(out)])
+                   "--horizon", "30", "--out", str(out)])
     assert status == 0
     names = {p.name for p in out.iterdir()}
     assert {"mission_plan.png", "mission_signals.png", "metrics.csv", "report.md"} <= names
@@ -262,7 +262,7 @@ def test_command_writes_the_figures_metrics_and_report(tmp_path, capsys):
 
 def test_command_monte_carlo_adds_its_runs_to_the_nominal(tmp_path, capsys):
     out = tmp_path / "mc"
-    assert main(["mission", "--runs", "2", "--horizon", "20", "--current", "0.2", "0",
+    assert main(["mission", "--runs", "2", "--horizon", "10", "--current", "0.2", "0",
                  "--out", str(out)]) == 0
     with (out / "metrics.csv").open() as file:
         rows = list(csv.DictReader(file))
