@@ -106,6 +106,14 @@ def check_times(name, value):
     return times
 
 
+def check_box(name, value, upper=1.0):
+    """Return `value` as a float in ``[0, upper)`` (a box's relative half-width), or raise."""
+    value = check_real(name, value, nonnegative=True)
+    if not value < upper:
+        raise ValueError(f"{name} must be in [0, {upper:g}), got {value!r}")
+    return value
+
+
 def check_count(name, value):
     """Return `value` as an int >= 1, or raise naming `name` (``bool`` is refused)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):

@@ -177,8 +177,10 @@ def test_a_leg_never_acquired_counts_whole():
     ({"depth": "mpc"}, ValueError, "depth must be one of 'smc', 'pid'"),
     ({"current": 0.3}, TypeError, "current must be an OceanCurrent"),
     ({"lookahead": -1.0}, ValueError, "lookahead must be > 0"),
-    ({"waypoints": [[0, 0], [1, 1]]}, ValueError, r"waypoints must be an array of shape \(n, 3\)"),
-    ({"waypoints": [[0, 0, -5], [100, 0, 5]]}, ValueError, r"depths >= 0 m.*waypoints\[0\]"),
+    ({"waypoints": [[0, 0], [1, 1]]}, ValueError,
+     r"waypoints must have shape \(n, 3\) with n >= 2"),
+    ({"waypoints": [[0, 0, -5], [100, 0, 5]]}, ValueError,
+     r"depths >= 0 m \(below the surface\); waypoints\[0\]"),
     ({"waypoints": "path.csv"}, TypeError, r"waypoints must be an array of numbers"),
 ])
 def test_mission_parts_errors(kwargs, error, match):
@@ -237,9 +239,9 @@ def test_monte_carlo_is_seeded_and_draws_the_current():
                                                               run["current_direction"]))
     for key, value in alone.metrics().items():
         assert run[key] == pytest.approx(value, rel=1e-6, abs=1e-9, nan_ok=True), key
-    with pytest.raises(ValueError, match="n_runs must be an int >= 1, got 0"):
+    with pytest.raises(ValueError, match="n_runs must be >= 1, got 0"):
         mission_monte_carlo(0, points)
-    with pytest.raises(ValueError, match="chunk must be an int >= 1, got 0"):
+    with pytest.raises(ValueError, match="chunk must be >= 1, got 0"):
         mission_monte_carlo(2, points, chunk=0)
 
 

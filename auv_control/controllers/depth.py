@@ -119,7 +119,7 @@ import itertools
 import control as ct
 import numpy as np
 
-from .._validation import check_name, check_real
+from .._validation import check_box, check_name, check_real
 from ..blocks.protocol import Block
 from ..vehicles.actuators import check_max_angle, clip
 from ..vehicles.remus6dof import STATES, _equations, check_remus6dof, remus6dof_plant
@@ -606,9 +606,7 @@ def design_depth_gains(
     design = _design(model, u0, poles, integral_pole)
     nominal = design["model"]
     limit = check_max_angle(nominal.delta_max if max_angle is None else max_angle)
-    box = check_real("box", box, nonnegative=True)
-    if not box < 1:
-        raise ValueError(f"box must be in [0, 1), got {box!r}")
+    box = check_box("box", box)
     depth_error = check_real("depth_error", depth_error, positive=True)
     time_constant = check_real("time_constant", time_constant, positive=True)
     eta_0 = check_real("eta_0", eta_0, positive=True)

@@ -80,7 +80,7 @@ import itertools
 
 import numpy as np
 
-from .._validation import check_real
+from .._validation import check_box, check_real
 from ..vehicles.actuators import FIN_LIMIT, check_max_angle
 from ..vehicles.remus import remus_forces, remus_yaw_acceleration
 from ..vehicles.remus6dof_parameters import Remus6DOFParameters
@@ -244,9 +244,7 @@ def design_sliding_gains(
     model = check_remus("model", steering_parameters(model))
     u0 = check_real("u0", u0, positive=True)
     max_angle = check_max_angle(max_angle)
-    box = check_real("box", box, nonnegative=True)
-    if not box < 1:
-        raise ValueError(f"box must be in [0, 1), got {box!r}")
+    box = check_box("box", box)
     d_max = check_real("d_max", d_max, nonnegative=True)
     time_constant = check_real("time_constant", time_constant, positive=True)
     eta = check_real("eta", eta, positive=True)

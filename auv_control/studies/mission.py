@@ -28,12 +28,13 @@ import dataclasses
 
 import numpy as np
 
-from .._validation import check_choice, check_real
+from .._validation import check_box, check_choice, check_count, check_real
 from ..analysis.trim import trim_start
 from ..blocks.loop import closed_loop
 from ..blocks.protocol import block_of
 from ..controllers.depth import depth_pid_controller, depth_smc_controller
 from ..controllers.gains import design_sliding_gains
+from ..controllers.guidance import _check_waypoints as check_waypoints
 from ..controllers.guidance import alos_guidance, lawnmower, los_guidance
 from ..controllers.pid import pid_controller
 from ..controllers.reference import reference_model
@@ -216,17 +217,10 @@ def _renamed(system, old, new):
 def _waypoints(waypoints):
     if waypoints is None:
         return survey_waypoints()
-    try:
-        points = np.asarray(waypoints, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"waypoints must be an array of numbers of shape (n, 3) (north, east, "
-                        f"depth [m]), got {waypoints!r:.80}") from None
-    if points.ndim != 2 or points.shape[1] != 3 or len(points) < 2:
-        raise ValueError(f"waypoints must be an array of shape (n, 3) with n >= 2 (north, "
-                         f"east, depth [m]), got shape {points.shape}")
-    if not np.all(np.isfinite(points)) or np.any(points[:, 2] < 0):
-        row = int(np.argmax(~np.all(np.isfinite(points), axis=1) | (points[:, 2] < 0)))
-        raise ValueError(f"waypoints must be finite with depths >= 0 m (below the surface); "
+    points = check_waypoints("waypoints", waypoints, (3,))  # shape, finite, distinct legs
+    if np.any(points[:, 2] < 0):
+        row = int(np.argmax(points[:, 2] < 0))
+        raise ValueError(f"waypoints must have depths >= 0 m (below the surface); "
                          f"waypoints[{row}] = {points[row].tolist()}")
     return points
 
@@ -638,16 +632,12 @@ def mission_monte_carlo(
     >>> len(runs), sorted(runs[0])[:2]
     (2, ['acquisition_time_max', 'cross_track_max'])
     """
-    import numbers
-
     from ..simulation.sampled_batch import simulate_sampled_batch
     from .mission_metrics import mission_metrics
 
-    if isinstance(n_runs, bool) or not isinstance(n_runs, numbers.Integral) or n_runs < 1:
-        raise ValueError(f"n_runs must be an int >= 1, got {n_runs!r}")
-    box = check_real("box", box, nonnegative=True)
-    if box >= 1:
-        raise ValueError(f"box must be in [0, 1), got {box!r}")
+    n_runs = check_count("n_runs", n_runs)
+    chunk = check_count("chunk", chunk)
+    box = check_box("box", box)
     if current is not None and current.varying:
         raise ValueError(f"mission_monte_carlo draws constant currents (speed and direction "
                          f"per run); got a varying current (sigma = {current.sigma!r} m/s): "
@@ -672,8 +662,6 @@ def mission_monte_carlo(
     if unknown:  # pragma: no cover - the start is named after the loop's own states
         raise RuntimeError(f"the trim start names states the loop lacks: {sorted(unknown)}")
     x0 = [start.get(label, 0.0) for label in labels]
-    if isinstance(chunk, bool) or not isinstance(chunk, numbers.Integral) or chunk < 1:
-        raise ValueError(f"chunk must be an int >= 1, got {chunk!r}")
     runs = []
     for first in range(0, n_runs, chunk):
         part = slice(first, min(first + chunk, n_runs))

@@ -16,7 +16,7 @@ import itertools
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .._validation import check_real
+from .._validation import check_box, check_real
 from ..analysis.trim import remus6dof_trim, trim_start
 from ..blocks.compose import batch_derivatives
 from ..blocks.loop import closed_loop
@@ -267,9 +267,7 @@ def remus6dof_heading_step(step, T=60.0, dt=0.1, params=None, box=0.2, heading=N
     step = check_real("step", step)
     T = check_real("T", T, positive=True)
     dt = check_real("dt", dt, positive=True)
-    box = check_real("box", box, nonnegative=True)
-    if box >= 0.5:
-        raise ValueError(f"box must be in [0, 0.5), got {box!r}")
+    box = check_box("box", box, upper=0.5)
     params = check_remus6dof("params", params)
     times = np.arange(0.0, T + dt / 2, dt)
 
