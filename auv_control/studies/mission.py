@@ -549,7 +549,7 @@ def fly_mission(
     resp = simulate_sampled(parts.plant, list(parts.controllers), times, period=period,
                             actuator=list(parts.actuators), x0=_initial_state(parts),
                             inputs=inputs, engine=engine)
-    return MissionResult(times, _signals(resp, parts), parts, period, resp)
+    return MissionResult(times, _signals(resp), parts, period, resp)
 
 
 #: The signals a MissionResult keeps, by their loop names (the fins' commands too).
@@ -557,16 +557,11 @@ _SIGNALS = ("x", "y", "z", "psi", "theta", "phi", "u", "delta_r", "delta_s", "th
             "psi_d", "y_e", "leg", "z_d", "delta_r_c", "delta_s_c")
 
 
-def _signals(resp, parts):
-    out = resp.outputs
+def _signals(resp):
+    """The kept signals of a response (every guidance outputs ``z_d``)."""
     labels = resp.output_labels
-    signals = {}
-    for key in _SIGNALS:
-        if key in labels:
-            signals[key] = np.asarray(out[labels.index(key)])
-    if "z_d" not in signals and "z_d" in resp.input_labels:
-        signals["z_d"] = np.asarray(resp.inputs[resp.input_labels.index("z_d")])
-    return signals
+    return {key: np.asarray(resp.outputs[labels.index(key)]) for key in _SIGNALS
+            if key in labels}
 
 
 def _hydrodynamic(params):
@@ -672,8 +667,6 @@ def mission_monte_carlo(
         for i in range(part.stop - part.start):
             signals = {key: np.asarray(res.outputs[key][i]) for key in _SIGNALS
                        if key in res.outputs}
-            if "z_d" not in signals:
-                signals["z_d"] = np.full(times.size, parts.inputs["z_d"])
             metrics = mission_metrics(MissionResult(times, signals, parts, period, None))
             metrics.update(current_speed=float(speed[first + i]),
                            current_direction=float(direction[first + i]))
