@@ -56,6 +56,12 @@ def _labels(argument, value):
     return value
 
 
+#: The functions a Block holds, and how each is called.
+_SIGNATURES = {"update": "f(t, x, u, params)", "output": "f(t, x, u, params)",
+               "check": "f(t, x, u, params)", "implicit": "implicit(period)",
+               "discontinuous": "discontinuous(params)"}
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class Block:
     """A plant, actuator or controller, written once as array equations.
@@ -99,6 +105,22 @@ class Block:
         :func:`batch_derivatives` call it before `update`; the compiled
         engine calls it at the output times after a run. Only for a block
         with states; default none.
+    implicit : callable, optional
+        ``implicit(period)`` returning the block's *implicit* map of one
+        sample (a :class:`Block` whose ``update`` gives the next state and
+        whose ``output`` gives the outputs at a sample, reading the same
+        parameters), for ``sampled_controller(..., discretization='implicit')``.
+        The sliding-mode controllers of this package have one (their
+        switching value chosen from the predicted sliding variable); default
+        none (the block then has only the explicit discretisation).
+    discontinuous : callable, optional
+        ``discontinuous(params)`` returning why the block's output switches
+        discontinuously under these parameter values (a str, such as "sgn S
+        of the super-twisting"), or None when it is continuous; ``params``
+        maps each parameter to a number or an array of runs. :func:`simulate`,
+        :func:`simulate_batch` and :func:`monte_carlo` refuse such a block in
+        a continuous loop (an adaptive solver's step collapses at every sign
+        change) and name the sampled remedy. Default none (continuous).
 
     Raises
     ------
@@ -166,16 +188,18 @@ class Block:
     params: Mapping = dataclasses.field(default_factory=dict)
     feedthrough: bool | None = None
     check: Callable | None = None
+    implicit: Callable | None = None
+    discontinuous: Callable | None = None
 
     def __post_init__(self):
         check_name("name", self.name)
         set_ = lambda key, value: object.__setattr__(self, key, value)  # noqa: E731
         for key in ("inputs", "outputs", "states"):
             set_(key, _labels(key, getattr(self, key)))
-        for key in ("update", "output", "check"):
+        for key, signature in _SIGNATURES.items():
             value = getattr(self, key)
             if value is not None and not callable(value):
-                raise TypeError(f"{key} must be a callable f(t, x, u, params), got {value!r}")
+                raise TypeError(f"{key} must be a callable {signature}, got {value!r}")
         if self.states and self.update is None:
             raise ValueError(f"block {self.name!r} has states {self.states} but no update")
         if not self.states and self.update is not None:
@@ -209,7 +233,8 @@ class Block:
     def __reduce__(self):
         # Rebuilt through the constructor: validated again, params a read-only proxy.
         fields = (self.name, self.inputs, self.outputs, self.update, self.output, self.states,
-                  dict(self.params), self.feedthrough, self.check)
+                  dict(self.params), self.feedthrough, self.check, self.implicit,
+                  self.discontinuous)
         return (Block, fields)
 
     def nlsys(self, name=None, params=None):

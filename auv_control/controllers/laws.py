@@ -16,6 +16,7 @@ through the REMUS mass matrix (:func:`fin_sliding_mode_law`). The IO systems
 and the batched simulator call these; nothing else writes the law again.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -30,6 +31,24 @@ __all__ = ["sliding_mode_law", "heading_error", "desired_yaw_acceleration", "fin
 
 def _sat(x):
     return clip(x, -1.0, 1.0)
+
+
+#: Denominator floor of :func:`_switching`: ``S = 0`` with ``eps = 0`` gives 0.
+_TINY = 1e-300
+
+
+def _switching(s, eps, boundary_layer):
+    """The switching value ``boundary(S / eps)``; for ``'sat'`` and ``eps = 0`` the relay sgn S.
+
+    ``sat(S / eps) = S / max(|S|, eps)``: the same number for ``eps > 0``
+    (``S / eps`` inside the layer, exactly ±1 outside), and ``sgn S`` for
+    ``eps = 0``, with no division by zero, on floats, arrays and traced values.
+    """
+    if boundary_layer is not _sat:
+        return boundary_layer(s / eps)
+    if isinstance(s, float) and isinstance(eps, float):
+        return clip(s / eps, -1.0, 1.0) if eps > 0.0 else float(np.sign(s))
+    return s / np.maximum(np.maximum(np.abs(s), eps), _TINY)
 
 
 #: Boundary-layer functions: the paper's saturation, or a smooth tanh.
@@ -104,7 +123,8 @@ def sliding_mode_law(
     beta : float or ndarray
         Switching gain [rad/s²], > 0.
     eps : float or ndarray
-        Boundary-layer width [rad/s], > 0.
+        Boundary-layer width [rad/s], >= 0 (0: the ideal relay ``sgn S``,
+        with ``'sat'`` only).
     boundary : {'sat', 'tanh'}, optional
         Boundary-layer function; ``'sat'`` (the paper's) by default.
     law : {'corrected', 'reused', 'sign-fixed', 'printed'}, optional
@@ -173,7 +193,7 @@ def _acceleration(psi_d, r_d, rdot_d, r, psi, z, a1, a2, beta, eps, boundary, la
     e1 = heading_error(psi, psi_d, wrap)
     e1_dot = r - r_d
     s = a1 * e1 + e1_dot + a2 * z
-    bracket = rdot_d - a1 * e1_dot + sign * beta * boundary_layer(s / eps)
+    bracket = rdot_d - a1 * e1_dot + sign * beta * _switching(s, eps, boundary_layer)
     if cancel_integral:
         bracket = bracket - a2 * e1
     return bracket, s, e1
@@ -200,7 +220,8 @@ def desired_yaw_acceleration(
         Integral of the heading error [rad·s] (0 for the SMC).
     a1, a2, beta, eps : float or ndarray
         Surface slope [1/s], integral gain [1/s²] (0 for the SMC), switching
-        gain [rad/s²] and boundary-layer width [rad/s].
+        gain [rad/s²] and boundary-layer width [rad/s] (``eps = 0``: the
+        relay ``sgn S``, with ``'sat'`` only).
     boundary : {'sat', 'tanh'}, optional
         Boundary-layer function (default ``'sat'``).
     wrap : bool, optional
@@ -264,7 +285,8 @@ def fin_sliding_mode_law(
         and the nominal speed ``'u0'`` [m/s].
     a1, a2, beta, eps : float or ndarray
         Surface slope [1/s], integral gain [1/s²] (0 for the SMC), switching
-        gain [rad/s²] and boundary-layer width [rad/s].
+        gain [rad/s²] and boundary-layer width [rad/s] (``eps = 0``: the
+        relay ``sgn S``, with ``'sat'`` only).
     boundary : {'sat', 'tanh'}, optional
         Boundary-layer function (default ``'sat'``).
     wrap : bool, optional
@@ -304,3 +326,42 @@ def fin_sliding_mode_law(
     )
     a, b, _ = remus_yaw_acceleration(v, r, model, rudder)
     return (rdot_c - a) / b, s, e1
+
+
+def implicit_boundary_layer(block, width="eps", gain="beta"):
+    r"""``implicit(period)`` of a boundary-layer law, its implicit map of a sample (private).
+
+    For a law whose sliding variable obeys :math:`\dot S = -\beta\,
+    \mathrm{sat}(S/\varepsilon)` on its nominal model, the map of one sample
+    of that model by forward Euler (the controller's own integral included)
+    is :math:`S_{k+1} = S_k - T\beta\sigma_k`. The implicit (backward)
+    choice takes the switching value at the *predicted* :math:`S_{k+1}`,
+    :math:`\sigma_k = \mathrm{sat}(S_{k+1}/\varepsilon)` (Acary & Brogliato
+    2010), whose solution is :math:`\sigma_k = \mathrm{sat}(S_k/(\varepsilon
+    + T\beta))`: the same law with the width `width` read as ``width + T
+    gain``. Inside the widened layer :math:`S_{k+1} = S_k\,\varepsilon /
+    (\varepsilon + T\beta)`, for every period; with :math:`\varepsilon = 0`
+    it is dead-beat (:math:`S_{k+1} = 0` once :math:`|S_k| \le T\beta`).
+
+    `block` is the continuous controller; the map keeps its names and
+    parameters, advances its states by forward Euler (as the explicit map
+    does) with the widened width, and reads `width` and `gain` from the
+    parameters at each sample (so a batch's gains per run still apply).
+    """
+    output, update, n = block.output, block.update, len(block.states)
+
+    def implicit(period):
+        def widened(p):
+            return {**p, width: p[width] + period * p[gain]}
+
+        def out(t, x, u, p):
+            return output(t, x, u, widened(p))
+
+        def step(t, x, u, p):
+            dx = update(t, x, u, widened(p))
+            return [x[i] + period * dx[i] for i in range(n)]  # forward Euler
+
+        return dataclasses.replace(block, update=step if n else None, output=out, check=None,
+                                   implicit=None, discontinuous=None)
+
+    return implicit

@@ -1,5 +1,9 @@
 """SMC and ISMC heading controllers as python-control IO systems."""
 
+import dataclasses
+
+import numpy as np
+
 from .._validation import check_choice, check_name, check_real
 from ..blocks.protocol import Block
 from ..vehicles.actuators import FIN_LIMIT, check_max_angle, clip
@@ -8,7 +12,13 @@ from ..vehicles.remus import remus_yaw_acceleration
 from ..vehicles.remus6dof_parameters import Remus6DOFParameters
 from ..vehicles.remus_parameters import FIELDS as REMUS_FIELDS
 from ..vehicles.remus_parameters import RemusParameters
-from .laws import BOUNDARY_LAYERS, fin_sliding_mode_law, heading_error, sliding_mode_law
+from .laws import (
+    BOUNDARY_LAYERS,
+    fin_sliding_mode_law,
+    heading_error,
+    implicit_boundary_layer,
+    sliding_mode_law,
+)
 
 __all__ = ["smc_controller", "ismc_controller", "ismc_initial_integral"]
 
@@ -23,7 +33,8 @@ def check_gains(gains):
     """Validate a mapping of gains (any subset of :data:`GAINS`); return floats."""
     checked = {}
     for key, value in gains.items():
-        checked[key] = check_real(key, value, nonnegative=key == "a2", positive=key != "a2")
+        open_ = key in ("a2", "eps")  # a2 = 0: no integral; eps = 0: the relay sgn S
+        checked[key] = check_real(key, value, nonnegative=open_, positive=not open_)
     return checked
 
 
@@ -79,6 +90,11 @@ def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, inte
     gains = check_gains(gains)
     check_choice("law", law, laws)
     check_choice("boundary", boundary, tuple(BOUNDARY_LAYERS))
+    if boundary != "sat" and gains["eps"] == 0:
+        raise ValueError(
+            f"eps = 0 (the relay sgn S) needs boundary='sat', got boundary={boundary!r}: "
+            "tanh(S / 0) is not defined"
+        )
     for flag, value in (("wrap", wrap), ("feedforward", feedforward)):
         if not isinstance(value, bool):
             raise TypeError(f"{flag} must be True or False, got {value!r}")
@@ -123,7 +139,7 @@ def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, inte
 
     if integral and finned and anti_windup:
         update = update_conditional
-    return Block(
+    block = Block(
         name,
         inputs=reference + ["v", "r", "psi"],
         outputs=[output_name if finned else "tau", "s", "e1"],
@@ -131,7 +147,18 @@ def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, inte
         output=output,
         states=["z"] if integral else (),
         params=gains,
-    ).nlsys()
+        discontinuous=_relay,
+    )
+    if law == "corrected" and boundary == "sat":  # S' = -beta sat(S/eps): solved implicitly
+        block = dataclasses.replace(block, implicit=implicit_boundary_layer(block))
+    return block.nlsys()
+
+
+def _relay(params):
+    """Why the law switches discontinuously: a boundary layer of zero (the Block's check)."""
+    if np.any(np.asarray(params["eps"]) == 0):
+        return "eps = 0, the ideal relay sgn S"
+    return None
 
 
 #: Width of the ramp of the ISMC's conditional integration, as a fraction of
@@ -167,7 +194,10 @@ _COMMON_DOC = """
     beta : float, optional
         Switching gain [rad/s²], > 0 (default 20, Table II).
     eps : float, optional
-        Boundary-layer width [rad/s], > 0 (default 0.5, Table II).
+        Boundary-layer width [rad/s], >= 0 (default 0.5, Table II). 0 is
+        the ideal relay ``sgn S`` (with ``boundary='sat'``): run it sampled
+        (:func:`sampled_controller`, implicitly for no chatter), since a
+        continuous simulation of a relay refuses it.
     law : {laws}, optional
         Which control law: ``'corrected'`` (default) is the law the Lyapunov
         argument (16) needs; ``'printed'`` is the paper's {eq} as printed;

@@ -49,6 +49,7 @@ import numpy as np
 
 from .._validation import check_name, check_real
 from ..blocks.protocol import Block
+from ..vehicles.actuators import clip
 from ..vehicles.dynamics import yaw_inertia, yaw_moment
 from ..vehicles.parameters import check_parameters
 from .laws import heading_error
@@ -148,6 +149,45 @@ def super_twisting_acceleration(psi_d, r_d, rdot_d, r, psi, z, a1, k1, wrap=Fals
     s = a1 * e1 + e1_dot
     acceleration = rdot_d - a1 * e1_dot - k1 * np.sqrt(np.abs(s)) * np.sign(s) + z
     return acceleration, s, e1
+
+
+def implicit_twisting(s, z, k1, k2, period):
+    r"""One implicit step of the super-twisting algorithm, in closed form (private helper).
+
+    Brogliato, Polyakov & Efimov (IEEE TAC 65(8), 2020) discretise
+    :math:`\dot S = -k_1|S|^{1/2}\mathrm{sgn}\,S + z`,
+    :math:`\dot z = -k_2\,\mathrm{sgn}\,S` backward in time:
+
+    .. math::
+
+        S_{k+1} = S_k + T\,(-k_1 |S_{k+1}|^{1/2}\sigma_{k+1} + z_{k+1}),\quad
+        z_{k+1} = z_k - T k_2 \sigma_{k+1},\quad \sigma_{k+1} \in \mathrm{Sgn}(S_{k+1}).
+
+    With :math:`w = S_k + T z_k` the generalised equation has one solution:
+    :math:`S_{k+1} = 0` and :math:`\sigma = w / (T^2 k_2)` when :math:`|w|
+    \le T^2 k_2`; otherwise :math:`\sigma = \mathrm{sgn}\,w` and
+    :math:`q = |S_{k+1}|^{1/2}` is the positive root of :math:`q^2 + T k_1 q
+    - (|w| - T^2 k_2) = 0`. Written without branches (``clip`` and
+    ``maximum``), for floats, arrays and the tracer.
+
+    Returns
+    -------
+    z_next : the integral term at the next sample [rad/s²].
+    nu : the rate ``(S_{k+1} - S_k) / T`` asked of the sliding variable over
+        the sample [rad/s²], ``-k1 |S_{k+1}|^{1/2} sgn S_{k+1} + z_{k+1}``.
+    """
+    w = s + period * z
+    c = period * period * k2
+    sigma = clip(w / c, -1.0, 1.0)
+    excess = np.maximum(np.abs(w) - c, 0.0)
+    q = 0.5 * (np.sqrt((period * k1) ** 2 + 4.0 * excess) - period * k1)
+    z_next = z - period * k2 * sigma
+    return z_next, z_next - k1 * q * sigma
+
+
+def _switching(params):
+    """Why the super-twisting is discontinuous (its Block's ``discontinuous``)."""
+    return "sgn S of the super-twisting (z' = -k2 sgn S)"
 
 
 def sta_controller(
@@ -273,6 +313,26 @@ def sta_controller(
     def update(t, x, u, params):
         return [-params["k2"] * np.sign(law(x, u, params)[1])]
 
+    def implicit(period):
+        def step_law(x, u, params):
+            if feedforward:
+                psi_d, r_d, rdot_d, v, r, psi = u
+            else:
+                (psi_d, v, r, psi), r_d, rdot_d = u, 0.0, 0.0
+            # S and e1 as the explicit law has them (its z-term is replaced below)
+            _, s, e1 = super_twisting_acceleration(
+                psi_d, r_d, rdot_d, r, psi, 0.0, params["a1"], 0.0, wrap)
+            z_next, nu = implicit_twisting(s, x[0], params["k1"], params["k2"], period)
+            acceleration = rdot_d - params["a1"] * (r - r_d) + nu
+            return inertia * acceleration - yaw_moment(v, r, nominal), s, e1, z_next
+
+        return Block(
+            name, inputs=reference + ["v", "r", "psi"], outputs=["tau", "s", "e1"],
+            states=["z"], update=lambda t, x, u, p: [step_law(x, u, p)[3]],
+            output=lambda t, x, u, p: list(step_law(x, u, p)[:3]),
+            params={"a1": a1, "k1": k1, "k2": k2},
+        )
+
     return Block(
         name,
         inputs=reference + ["v", "r", "psi"],
@@ -281,4 +341,6 @@ def sta_controller(
         update=update,
         output=output,
         params={"a1": a1, "k1": k1, "k2": k2},
+        implicit=implicit,
+        discontinuous=_switching,
     ).nlsys()

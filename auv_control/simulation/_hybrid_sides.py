@@ -147,13 +147,13 @@ def _plant_side(structure, n_actuators):
                                 shorts)
 
 
-def _controller_side(structure, controllers, arguments, period, delay):
+def _controller_side(structure, controllers, arguments, period, delay, discretization=None):
     """The controllers as one discrete system, run at the samples.
 
     Returns ``'system.input'`` of each of the side's inputs, ``'system.output'``
     of each of its outputs, and the side.
     """
-    maps, sampled, arrays = zip(*(discrete_map(c, period, a)
+    maps, sampled, arrays = zip(*(discrete_map(c, period, a, discretization)
                                   for c, a in zip(controllers, arguments, strict=True)),
                                 strict=True)
     for controller, argument, already in zip(controllers, arguments, sampled, strict=True):
@@ -190,7 +190,7 @@ def _controller_side(structure, controllers, arguments, period, delay):
                                 dict(side.params), full, shorts, law.arrays, block)
 
 
-def _sides(plant, controller, actuator, period, delay):
+def _sides(plant, controller, actuator, period, delay, discretization=None):
     """Check and match the parts; return the plant side, the controller side and the wiring."""
     if not isinstance(plant, (ct.InputOutputSystem, Block)):
         raise TypeError(
@@ -206,7 +206,7 @@ def _sides(plant, controller, actuator, period, delay):
     side_specs, side_outlist, side = _plant_side(structure, len(actuators))
     ctrl_specs, ctrl_outlist, ctrl = _controller_side(
         structure, controllers, _arguments(controller, controllers, "controller"), period,
-        delay)
+        delay, discretization)
 
     source = dict(structure.connections)
     fed = {}  # 'system.input' -> the loop input that feeds it

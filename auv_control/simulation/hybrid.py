@@ -243,7 +243,7 @@ def _solver(solver_options):
 def simulate_sampled(
     plant, controller, T, *, period, delay=0, delay_time=None, psi_d=None, d=None, x0=None,
     params=None, actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, engine="auto",
-    **solver_options,
+    discretization=None, **solver_options,
 ):
     r"""Simulate a continuous plant under sampled controllers: the hybrid loop.
 
@@ -320,6 +320,14 @@ def simulate_sampled(
     limit : float, optional
         Divergence bound, > 0 (default 1e6, that of :func:`simulate`): the
         integration stops when a state passes it, and so does a command.
+    discretization : {'explicit', 'implicit'}, optional
+        How the continuous controllers are discretised, as for
+        :func:`sampled_controller`: ``'explicit'`` (forward Euler, the
+        switching value at the measured sliding variable) or ``'implicit'``
+        (the switching value at the predicted one: no numerical chattering).
+        Default None: explicit for a continuous controller, and a
+        :func:`sampled_controller` keeps its own (another one given is an
+        error).
     engine : {'auto', 'numpy', 'compiled'}, optional
         ``'numpy'``: one ``scipy.integrate.solve_ivp`` per sample interval,
         the blocks' numpy equations; every system and solver option.
@@ -425,7 +433,7 @@ def simulate_sampled(
     delay, offset = _delays(delay, delay_time, period)
     limit = check_real("limit", limit, positive=True)
     times = _time_vector(T)
-    side, ctrl, wiring = _sides(plant, controller, actuator, period, delay)
+    side, ctrl, wiring = _sides(plant, controller, actuator, period, delay, discretization)
     given = given_inputs(psi_d, d, inputs)
     signals = _signals(given, wiring.inputs, times)
 

@@ -43,7 +43,7 @@ import numbers
 import control as ct
 import numpy as np
 
-from .._validation import check_name, check_real
+from .._validation import check_choice, check_name, check_real
 from ..blocks.loop_rule import _feedthrough
 from ..blocks.protocol import Block, block_of
 
@@ -145,7 +145,34 @@ def _check_dt(system, period, argument):
         )
 
 
-def discrete_map(controller, period, argument="controller"):
+#: The discretisations of a controller run at the samples.
+DISCRETIZATIONS = ("explicit", "implicit")
+
+
+def _implicit(controller, period, argument):
+    """The implicit map of one sample of a block that has one (its ``implicit``)."""
+    if isinstance(controller, Block) or isinstance(getattr(controller, "block", None), Block):
+        block = block_of(controller, argument)
+        if block.implicit is not None:
+            step = block.implicit(period)
+            return dataclasses.replace(step, name=block.name, params=dict(block.params))
+        what = f"{argument} {block.name!r} has no implicit discretisation"
+    else:
+        what = (f"{argument} {getattr(controller, 'name', controller)!r} is not a Block, so it "
+                "has no implicit discretisation")
+    raise ValueError(
+        f"{what}; discretization='implicit' needs a block with one (its Block.implicit): "
+        "smc_controller and ismc_controller (law='corrected', boundary='sat', the finned ones "
+        "too), sta_controller and depth_smc_controller; use discretization='explicit'"
+    )
+
+
+def check_discretization(discretization):
+    """Return `discretization` if it is one of :data:`DISCRETIZATIONS`; else raise."""
+    return check_choice("discretization", discretization, DISCRETIZATIONS)
+
+
+def discrete_map(controller, period, argument="controller", discretization=None):
     """The controller as the map of one sample (private helper).
 
     Returns ``(map, sampled, arrays)``: `map` a :class:`Block` whose
@@ -156,13 +183,34 @@ def discrete_map(controller, period, argument="controller"):
     takes a batch's arrays (a block's equations) or runs one run at a time.
 
     A block (or a system built from one) and a plain continuous
-    python-control system are sampled by forward Euler; a discrete
-    python-control system must have ``dt == period`` (or ``dt = True``).
+    python-control system are sampled by forward Euler (`discretization`
+    ``'explicit'``, or None) or by the block's own implicit map
+    (``'implicit'``); a discrete python-control system must have ``dt ==
+    period`` (or ``dt = True``), and a :func:`sampled_controller` keeps the
+    discretisation it was built with (another one given is an error).
     """
+    if discretization is not None:
+        check_discretization(discretization)
     law = getattr(controller, "sampled", None)
     if isinstance(controller, ct.InputOutputSystem) and isinstance(law, _SampledLaw):
         _check_dt(controller, period, argument)
+        if discretization not in (None, law.discretization):
+            raise ValueError(
+                f"{argument} {controller.name!r} is a sampled_controller built with "
+                f"discretization={law.discretization!r}, but discretization="
+                f"{discretization!r} is given; give the continuous controller, or build it "
+                "with the discretisation you want"
+            )
         return law.as_block(), True, law.arrays
+    if discretization == "implicit":
+        if isinstance(controller, ct.InputOutputSystem) and not ct.isctime(controller,
+                                                                           strict=True):
+            _check_dt(controller, period, argument)
+            raise ValueError(
+                f"{argument} {controller.name!r} is discrete already (its own difference "
+                "equation); discretization='implicit' applies to a continuous controller"
+            )
+        return _implicit(controller, period, argument), False, True
     if isinstance(controller, Block) or isinstance(getattr(controller, "block", None), Block):
         return _euler(block_of(controller, argument), period), False, True
     if not isinstance(controller, ct.InputOutputSystem):
@@ -195,6 +243,7 @@ class _SampledLaw:
     map: Block
     delay: int
     arrays: bool = False
+    discretization: str = "explicit"
 
     @property
     def states(self):
@@ -229,7 +278,7 @@ class _SampledLaw:
         )
 
 
-def sampled_controller(controller, period, *, delay=0, name=None):
+def sampled_controller(controller, period, *, delay=0, discretization="explicit", name=None):
     r"""A controller as a vehicle computer runs it: sampled, held, possibly late.
 
     The outputs are computed at the sample instants ``t_k = k T`` from the
@@ -238,6 +287,18 @@ def sampled_controller(controller, period, *, delay=0, name=None):
     the ISMC's integral of the sampled error, see the module notes); with
     ``delay = n`` the output at sample ``k`` is the one computed at ``k - n``
     (a shift register of held outputs, extra states, zero at the start).
+
+    ``discretization='implicit'`` runs the controller's implicit map instead
+    (Acary & Brogliato 2010): a sliding-mode law takes its switching value at
+    the sliding variable *predicted* for the next sample by its nominal model,
+    not at the one measured now. For the boundary-layer SMC, ISMC (finned
+    too) and depth SMC this is the same law with the layer's width read as
+    ``eps + T beta``: on the nominal model ``S_{k+1} = S_k eps / (eps + T
+    beta)`` inside the layer, whatever ``T`` (the explicit law's ``1 - T
+    beta / eps`` flips sign past ``T = 2 eps / beta`` and chatters), and
+    dead-beat for ``eps = 0``. For the super-twisting it is the closed-form
+    solution of Brogliato, Polyakov & Efimov (2020). The theory page derives
+    both.
 
     Parameters
     ----------
@@ -254,6 +315,13 @@ def sampled_controller(controller, period, *, delay=0, name=None):
     delay : int, optional
         Computation delay in whole samples, >= 0 (default 0: the command is
         applied at the sample it was computed from).
+    discretization : {'explicit', 'implicit'}, optional
+        ``'explicit'`` (default): forward Euler of the continuous law, the
+        switching value from the sample's own sliding variable.
+        ``'implicit'``: the block's implicit map (:attr:`Block.implicit`),
+        for :func:`smc_controller` and :func:`ismc_controller` (``law =
+        'corrected'``, ``boundary = 'sat'``), :func:`sta_controller` and
+        :func:`depth_smc_controller`.
     name : str, optional
         System name; default the controller's name.
 
@@ -271,9 +339,11 @@ def sampled_controller(controller, period, *, delay=0, name=None):
         If `controller` is not a Block nor a python-control IO system,
         `delay` is not an int, or `name` is not a str.
     ValueError
-        If `period` is not > 0, `delay` is negative, or `controller` is
-        discrete with a ``dt`` other than `period` (the message names both)
-        or has an unspecified timebase.
+        If `period` is not > 0, `delay` is negative, `discretization` is not
+        one of the accepted names or is ``'implicit'`` for a controller
+        without an implicit map (the message lists those that have one), or
+        `controller` is discrete with a ``dt`` other than `period` (the
+        message names both) or has an unspecified timebase.
 
     See Also
     --------
@@ -294,6 +364,16 @@ def sampled_controller(controller, period, *, delay=0, name=None):
     >>> [round(float(v), 6) for v in x1]
     [0.02, -169.0875, 1.0, 1.0]
 
+    Implicit, the paper's SMC at 0.2 s (four times its explicit limit, ``2
+    eps / beta = 0.05`` s): inside the layer the switching term is ``sat(S /
+    (eps + T beta))``, here ``S / 4.5``:
+
+    >>> from auv_control import smc_controller
+    >>> smc = sampled_controller(smc_controller(), 0.2, discretization="implicit")
+    >>> tau, s, e1 = smc.output(0.0, [], [0.0, 0.0, 0.0, 0.1])   # 0.1 rad off, at rest
+    >>> round(float(tau), 4)   # -(I_z - N_rdot) beta S / (eps + T beta) = -167 * 0.1 / 4.5
+    -3.7111
+
     A discrete law written with python-control runs as it is:
 
     >>> import control as ct
@@ -304,9 +384,10 @@ def sampled_controller(controller, period, *, delay=0, name=None):
     """
     period = _check_period(period)
     delay = _check_delay(delay)
-    step, _, arrays = discrete_map(controller, period)
+    check_discretization(discretization)
+    step, _, arrays = discrete_map(controller, period, discretization=discretization)
     name = step.name if name is None else check_name("name", name)
-    law = _SampledLaw(step, delay, arrays)
+    law = _SampledLaw(step, delay, arrays, discretization)
     states = law.states
     system = ct.nlsys(
         law.step if states else None,

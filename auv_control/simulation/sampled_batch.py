@@ -42,7 +42,7 @@ def _runs(name, value):
 def simulate_sampled_batch(
     plant, controller, T, *, period, delay=0, delay_time=None, psi_d=None, d=None, x0=None,
     params=None, actuator=None, inputs=None, limit=DIVERGENCE_LIMIT, engine="auto",
-    **solver_options,
+    discretization=None, **solver_options,
 ):
     r"""Simulate ``N`` sampled loops at once: the batched hybrid loop, over blocks.
 
@@ -91,6 +91,14 @@ def simulate_sampled_batch(
         Any other loop input by name (``'z_d'``, ...), as `psi_d`.
     limit : float, optional
         Divergence bound, > 0 (default 1e6), as :func:`simulate_sampled`.
+    discretization : {'explicit', 'implicit'}, optional
+        How the continuous controllers are discretised, as for
+        :func:`sampled_controller`: ``'explicit'`` (forward Euler, the
+        switching value at the measured sliding variable) or ``'implicit'``
+        (the switching value at the predicted one: no numerical chattering).
+        Default None: explicit for a continuous controller, and a
+        :func:`sampled_controller` keeps its own (another one given is an
+        error).
     engine : {'auto', 'numpy', 'compiled'}, optional
         ``'numpy'``: the ``N`` runs as one flat state, one ``solve_ivp`` per
         sample interval. ``'compiled'``: every run on its own in machine code
@@ -171,7 +179,7 @@ def simulate_sampled_batch(
             )
         if not isinstance(law, _SampledLaw):
             block_of(system, argument)
-    side, ctrl, wiring = _sides(plant, controller, actuator, period, delay)
+    side, ctrl, wiring = _sides(plant, controller, actuator, period, delay, discretization)
     controller_name = controllers[-1].name
 
     run_values = {}
