@@ -124,6 +124,7 @@ from ..blocks.protocol import Block
 from ..vehicles.actuators import check_max_angle, clip
 from ..vehicles.remus6dof import STATES, _equations, check_remus6dof, remus6dof_plant
 from ..vehicles.remus6dof_trim import remus6dof_trim
+from .laws import implicit_boundary_layer
 
 __all__ = [
     "depth_smc_controller",
@@ -382,7 +383,7 @@ def depth_smc_controller(
         e_max = params["e_z_max"]
         return [e_z * clip(2.0 - np.abs(e_z) / e_max, 0.0, 1.0)]
 
-    return Block(
+    block = Block(
         check_name("name", name),
         inputs=("z_d", "w", "q", "theta", "z"),
         outputs=("delta_s_c", "sigma", "e_z"),
@@ -390,7 +391,10 @@ def depth_smc_controller(
         update=update if integral else None,
         output=output,
         params=gains,
-    ).nlsys()
+    )
+    # sigma' = -eta sat(sigma / phi) on the nominal linear model: implicit as phi + T eta
+    implicit = implicit_boundary_layer(block, width="phi_z", gain="eta_z")
+    return dataclasses.replace(block, implicit=implicit).nlsys()
 
 
 def _gains(design, eta, phi, depth_error):
