@@ -250,10 +250,18 @@ def sta_controller(
 
     Notes
     -----
-    ``|S|^(1/2) sgn S`` is not Lipschitz at ``S = 0`` and ``sgn S`` switches
-    there: once sliding, an adaptive ODE solver takes small steps (the
-    tests measure the cost). Loosen ``rtol``/``atol`` or cap ``max_step`` in
-    :func:`simulate` for long runs.
+    ``|S|^(1/2) sgn S`` is not Lipschitz at ``S = 0`` and ``z' = -k2 sgn S``
+    switches there: once sliding, an adaptive ODE solver's error estimate
+    collapses its step at every sign change (to ~1e-7 s), so a continuous run
+    does not finish; ``max_step`` cannot help (it bounds the largest step,
+    not the smallest). :func:`simulate`, :func:`simulate_batch` and
+    :func:`monte_carlo` therefore refuse this controller in a continuous loop
+    (``ValueError``, before integrating). Run it as it runs on a computer,
+    sampled: ``simulate_sampled(plant, sta, T, period=0.001,
+    discretization='implicit')`` (Brogliato, Polyakov & Efimov's implicit
+    step: no numerical chattering; ``'explicit'`` samples and holds the law
+    as it is), ``simulate_batch(..., controller=sta, period=...)`` or
+    :func:`sampled_controller`.
 
     Examples
     --------

@@ -33,6 +33,7 @@ from ..vehicles.parameters import SteeringParameters, check_parameters
 from ..vehicles.plant import steering_plant
 from ._batch_engines import solve_chunks
 from ._batch_result import BatchResult
+from ._discontinuous import refuse_batch
 from .batch_inputs import (
     BatchInputs,
     batch_size,
@@ -63,9 +64,10 @@ CHUNK_POINTS = 2_000_000
 MAX_CHUNK = 2_000
 
 #: The gains of the named controllers, the signs their values must have
-#: (checked run by run, as ``smc_controller`` checks one).
+#: (checked run by run, as ``smc_controller`` checks one: ``eps = 0`` is the
+#: relay sgn S, which only a sampled batch runs).
 GAIN_SIGNS = {"a1": {"positive": True}, "a2": {"nonnegative": True},
-              "beta": {"positive": True}, "eps": {"positive": True}}
+              "beta": {"positive": True}, "eps": {"nonnegative": True}}
 
 
 def _blocks(value, argument):
@@ -150,7 +152,8 @@ def simulate_batch(
         `model`. As a dict it may also hold any other parameter of the loop's
         blocks, each a number or an array of shape ``(N,)``: the gains of the
         named controllers (``'a1'`` [1/s], > 0, default 1; ``'beta'``
-        [rad/s²], > 0, default 20; ``'eps'`` [rad/s], > 0, default 0.5; for
+        [rad/s²], > 0, default 20; ``'eps'`` [rad/s], >= 0, default 0.5, 0
+        the relay ``sgn S`` (only with `period`, see Raises); for
         the ISMC ``'a2'`` [1/s²], >= 0, default 0.25), or those of a
         controller block of your own. With a `plant` block: a dict of the
         loop's parameters.
@@ -267,6 +270,16 @@ def simulate_batch(
         or `inputs` is unknown (the message lists the accepted ones: ``'a2'``
         is no parameter of the SMC), an input is given twice, or a nonzero
         `psi_d`, `d` or `d_amplitude` is given for a loop without that input.
+        Also, before any integration, if a block of the loop switches
+        discontinuously under the batch's parameters (its
+        ``Block.discontinuous`` gives a reason: the super-twisting's
+        ``sgn S``, ``eps = 0`` in any run) and no `period` is given: an
+        adaptive solver's step collapses at every sign change, so the batch
+        would not finish. The message names the block and the remedy, the
+        controller sampled: ``period=0.001``, or
+        ``simulate_sampled_batch(..., discretization='implicit')`` for no
+        numerical chattering. With `period` only a plant or actuator block is
+        refused so (the controllers run sampled).
     SimulationError
         If the integration fails, or a run's state or output becomes
         non-finite or passes `limit` (the loop diverged); it carries the time
@@ -381,6 +394,7 @@ def simulate_batch(
     limit = check_real("limit", limit, positive=True)
     model = check_parameters("model", model)
     loop, name, _ = batch_loop(plant, controller, actuator, model=model)
+    plant_block, actuators, controllers = batch_parts(plant, controller, actuator, model=model)
 
     if isinstance(params, Mapping):
         check_names("params", params, tuple(loop.params))
@@ -397,6 +411,9 @@ def simulate_batch(
     values = {} if plant is not None else steering_coefficients("params", base, model)
     signs = GAIN_SIGNS if named else {}
     values |= {k: per_run(f"params[{k!r}]", v, **signs.get(k, {})) for k, v in extra.items()}
+    # A switching block (sgn S) would grind the adaptive solver: refused before integrating.
+    refuse_batch([plant_block, *actuators], controllers, {**loop.params, **values},
+                 "simulate_batch", period)
 
     signals, sized = given_inputs(loop.inputs, times, inputs, psi_d, d)
     sized = {f"params[{k!r}]": v for k, v in values.items()} | sized
@@ -419,8 +436,6 @@ def simulate_batch(
         if engine == "compiled":
             raise ValueError("engine='compiled' cannot run a sampled controller (period); "
                              "use engine='numpy' or 'auto'")
-        plant_block, actuators, controllers = batch_parts(plant, controller, actuator,
-                                                          model=model)
         sampled = ((plant_block, actuators or None, controllers), name, period, delay)
     else:
         kernel = batch_kernel(engine, loop, method, tolerance, callable(d), n_runs)

@@ -9,6 +9,7 @@ from .._validation import check_names, check_real, check_times
 from ..blocks.protocol import ModelRangeError
 from ..controllers.sliding_mode import GAINS, check_gains
 from ..vehicles.parameters import SteeringParameters
+from ._discontinuous import refuse_discontinuous
 from .fused import fused_block, fused_response
 
 __all__ = ["simulate", "SimulationError"]
@@ -298,7 +299,15 @@ def simulate(
     ValueError
         If `T` is not increasing, an input is given that the system lacks or
         has the wrong shape, `x0` is too long or not finite, `params` has an
-        unknown name or an invalid value, or `limit` is not positive.
+        unknown name or an invalid value, or `limit` is not positive; or if a
+        block of `system` switches discontinuously under the run's parameters
+        (its ``Block.discontinuous`` gives a reason: the super-twisting's
+        ``sgn S``, a sliding-mode law with ``eps = 0``), before any
+        integration: an adaptive solver's step collapses at every sign change,
+        so the run would not finish. The message names the block and the
+        remedy, the controller run sampled:
+        ``simulate_sampled(plant, controller, T, period=0.001,
+        discretization='implicit')``.
     SimulationError
         If the integration fails, or a state or output becomes non-finite or
         passes `limit` (the loop diverged); it carries the time and state of
@@ -330,6 +339,9 @@ def simulate(
 
     state0 = _initial_state(system, x0)
     run_params = _check_params(system, params)
+    # A switching block (sgn S) would grind the adaptive solver: refused before integrating.
+    refuse_discontinuous([system], {**system.params, **run_params}, "simulate",
+                         f"system {system.name!r}")
 
     options = dict(DEFAULT_SOLVER)
     if np.any(np.ptp(signals, axis=1) > 0):

@@ -23,7 +23,8 @@ from scipy.stats import qmc
 from .._validation import check_choice, check_count, check_names, check_real
 from ..blocks.protocol import block_of
 from ..controllers.sliding_mode import CONTROLLERS
-from ..simulation.batch import ENGINES, batch_kernel, batch_loop, simulate_batch
+from ..simulation._discontinuous import refuse_batch
+from ..simulation.batch import ENGINES, batch_kernel, batch_loop, batch_parts, simulate_batch
 from ..simulation.batch_inputs import steering_coefficients
 from ..simulation.response import SimulationError
 from ..vehicles.parameters import SteeringParameters, check_parameters
@@ -284,7 +285,13 @@ def monte_carlo(
         If a value is out of range, `duration` is shorter than
         ``2 * tail``, a name (`sampler`, `controller`, a coefficient, a
         scenario, a gain) is unknown, or both `executor` and `workers` are
-        given.
+        given; or, before any run, if a block of the loop switches
+        discontinuously under the study's parameters (its
+        ``Block.discontinuous`` gives a reason: the super-twisting's
+        ``sgn S``, ``eps = 0``) and no `period` is given: an adaptive
+        solver's step collapses at every sign change, so the study would not
+        finish. The message names the block and the remedy,
+        ``period=0.001`` (the controller sampled).
 
     Notes
     -----
@@ -398,7 +405,6 @@ def monte_carlo(
     loop, _, command = batch_loop(plant, controller, actuator, model=model)
     # What the metrics need of each run; simulate_batch drops the rest as it goes.
     kwargs["keep"] = tuple(k for k in loop.outputs if k in ("psi", "e1", "s", command))
-    kwargs["engine"] = _study_engine(engine, loop, n, period, kwargs)
 
     factors = _sample_factors(n, k, box, sampler, seed)
     nominal = model.as_dict() if plant is None else dict(plant.params)
@@ -407,6 +413,12 @@ def monte_carlo(
         params[name] = nominal[name] * factors[:, j]
     if plant is None:
         steering_coefficients("the sampled coefficients", params, model)  # each run valid
+    # A switching block (sgn S) would grind the adaptive solver: refused before any run
+    # (and before the loop is compiled or a chunk reaches a worker).
+    plant_block, actuators, controllers = batch_parts(plant, controller, actuator, model=model)
+    refuse_batch([plant_block, *actuators], controllers, {**loop.params, **params, **gains},
+                 "monte_carlo", period, "the study's loop")
+    kwargs["engine"] = _study_engine(engine, loop, n, period, kwargs)
 
     times = kwargs["T"]
     index = nearest(times, np.linspace(times[0], times[-1], grid))
