@@ -153,8 +153,9 @@ def _controller_side(structure, controllers, arguments, period, delay, discretiz
     Returns ``'system.input'`` of each of the side's inputs, ``'system.output'``
     of each of its outputs, and the side.
     """
-    maps, sampled, arrays = zip(*(discrete_map(c, period, a, discretization)
-                                  for c, a in zip(controllers, arguments, strict=True)),
+    schemes = _schemes(discretization, len(controllers))
+    maps, sampled, arrays = zip(*(discrete_map(c, period, a, d) for c, a, d
+                                  in zip(controllers, arguments, schemes, strict=True)),
                                 strict=True)
     for controller, argument, already in zip(controllers, arguments, sampled, strict=True):
         if delay and already:
@@ -188,6 +189,18 @@ def _controller_side(structure, controllers, arguments, period, delay, discretiz
                       params=dict(side.params))
     return free, outlist, _Side(name, side.inputs, side.outputs, full, law.step, law.output,
                                 dict(side.params), full, shorts, law.arrays, block)
+
+
+def _schemes(discretization, count):
+    """One discretisation (or None) per controller: one for all, or a sequence of `count`."""
+    if discretization is None or isinstance(discretization, str):
+        return [discretization] * count
+    if not isinstance(discretization, (list, tuple)) or len(discretization) != count:
+        raise ValueError(
+            f"discretization must be 'explicit', 'implicit', None, or a list of them, one per "
+            f"controller ({count}), got {discretization!r}"
+        )
+    return list(discretization)
 
 
 def _sides(plant, controller, actuator, period, delay, discretization=None):

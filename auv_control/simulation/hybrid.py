@@ -320,14 +320,15 @@ def simulate_sampled(
     limit : float, optional
         Divergence bound, > 0 (default 1e6, that of :func:`simulate`): the
         integration stops when a state passes it, and so does a command.
-    discretization : {'explicit', 'implicit'}, optional
+    discretization : {'explicit', 'implicit'} or list, optional
         How the continuous controllers are discretised, as for
         :func:`sampled_controller`: ``'explicit'`` (forward Euler, the
         switching value at the measured sliding variable) or ``'implicit'``
-        (the switching value at the predicted one: no numerical chattering).
-        Default None: explicit for a continuous controller, and a
-        :func:`sampled_controller` keeps its own (another one given is an
-        error).
+        (the switching value at the predicted one: no numerical chattering);
+        one for every controller, or a list with one entry (or None) per
+        controller, in their order. Default None: explicit for a continuous
+        controller, and a :func:`sampled_controller` keeps its own (another
+        one given is an error).
     engine : {'auto', 'numpy', 'compiled'}, optional
         ``'numpy'``: one ``scipy.integrate.solve_ivp`` per sample interval,
         the blocks' numpy equations; every system and solver option.

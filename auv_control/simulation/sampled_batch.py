@@ -91,14 +91,15 @@ def simulate_sampled_batch(
         Any other loop input by name (``'z_d'``, ...), as `psi_d`.
     limit : float, optional
         Divergence bound, > 0 (default 1e6), as :func:`simulate_sampled`.
-    discretization : {'explicit', 'implicit'}, optional
+    discretization : {'explicit', 'implicit'} or list, optional
         How the continuous controllers are discretised, as for
         :func:`sampled_controller`: ``'explicit'`` (forward Euler, the
         switching value at the measured sliding variable) or ``'implicit'``
-        (the switching value at the predicted one: no numerical chattering).
-        Default None: explicit for a continuous controller, and a
-        :func:`sampled_controller` keeps its own (another one given is an
-        error).
+        (the switching value at the predicted one: no numerical chattering);
+        one for every controller, or a list with one entry (or None) per
+        controller, in their order. Default None: explicit for a continuous
+        controller, and a :func:`sampled_controller` keeps its own (another
+        one given is an error).
     engine : {'auto', 'numpy', 'compiled'}, optional
         ``'numpy'``: the ``N`` runs as one flat state, one ``solve_ivp`` per
         sample interval. ``'compiled'``: every run on its own in machine code

@@ -41,6 +41,7 @@ from ..controllers.reference import reference_model
 from ..controllers.remus6dof_autopilot import remus6dof_speed_controller
 from ..controllers.sliding_mode import ismc_controller, smc_controller
 from ..simulation.hybrid import simulate_sampled
+from ..simulation.sampled import check_discretization
 from ..vehicles.actuators import rudder_actuator, thrust_actuator
 from ..vehicles.current import OceanCurrent
 from ..vehicles.remus6dof import check_remus6dof, remus6dof_plant
@@ -489,7 +490,8 @@ def _initial_state(parts):
 
 def fly_mission(
     waypoints=None, *, current=None, guidance="ilos", heading="ismc", depth="smc",
-    period=0.05, T=None, dt=0.5, params=None, model=None, engine="auto", **options,
+    period=0.05, T=None, dt=0.5, params=None, model=None, engine="auto",
+    discretization="explicit", **options,
 ):
     """Fly a mission on the 6-DOF REMUS 100, the autopilot sampled at `period`.
 
@@ -512,6 +514,12 @@ def fly_mission(
         The vehicle and the autopilots' nominal model (default Prestero's).
     engine : {'auto', 'numpy', 'compiled'}, optional
         The engine of :func:`simulate_sampled` (default ``'auto'``).
+    discretization : {'explicit', 'implicit'}, optional
+        How the sliding-mode autopilots (the heading SMC or ISMC, the depth
+        SMC) are discretised (:func:`sampled_controller`); default
+        ``'explicit'``. The guidance, the PID autopilots and the speed PI are
+        continuous laws with only the explicit (forward-Euler) one, and run
+        so either way.
     **options
         More keywords of :func:`mission_parts` (``lookahead``,
         ``switch_radius``, ``design_box``, ...).
@@ -546,9 +554,12 @@ def fly_mission(
     inputs = dict(parts.inputs)
     if current is not None and current.varying:  # the plant's input V_c: its seeded series
         inputs["V_c"] = current.speed_series(times)
+    check_discretization(discretization)
+    schemes = [discretization if block_of(c).implicit is not None else "explicit"
+               for c in parts.controllers]
     resp = simulate_sampled(parts.plant, list(parts.controllers), times, period=period,
                             actuator=list(parts.actuators), x0=_initial_state(parts),
-                            inputs=inputs, engine=engine)
+                            inputs=inputs, engine=engine, discretization=schemes)
     return MissionResult(times, _signals(resp), parts, period, resp)
 
 
