@@ -405,8 +405,11 @@ def main():
         agreement.append((name, worst, same_nfev))
         if not quick:
             plant, controller, actuator = families()[name]
-            t_b, _ = cpu(simulate_batch, span, plant=plant, controller=controller,
-                         actuator=actuator, x0=kx0[:, :3], engine="compiled", **TOL)
+            # simulate_batch refuses the continuous STA (it switches: the solver would
+            # grind); its kernel alone still runs the first STA_SPAN seconds, for the row
+            t_b = np.nan if name == "STA" else cpu(
+                simulate_batch, span, plant=plant, controller=controller, actuator=actuator,
+                x0=kx0[:, :3], engine="compiled", **TOL)[0]
             per_rhs = t_k / n_fam / nfev.mean()
             label = name + ("*" if name == "STA" else "")
             print(f"  {label:<28} {1e3 * t_k / n_fam:13.4f} {1e3 * t_b / n_fam:10.4f} "
@@ -416,7 +419,8 @@ def main():
         print(f"  {'compiled limit (paper SMC)':<28} {1e3 * rows[n_max][0]:13.4f} "
               f"{'':>10} {rows[n_max][3]:8.0f} {1e6 * 1e3 * lim_per_rhs:11.2f} {1.0:8.2f}")
         print(f"  * the first {STA_SPAN:g} s only: once it slides, RK45 grinds at the STA's "
-              "discontinuous z' = -k2 sign(s) (~1e8 RHS evaluations in 3 s, either engine)")
+              "discontinuous z' = -k2 sign(s) (~1e8 RHS evaluations in 3 s, either engine); "
+              "simulate_batch refuses it (nan): run it sampled")
         (first_wall, first_cpu), (load_wall, load_cpu) = compile_times()
         print()
         print("Compile time of the paper SMC loop (a new process each, imports excluded): "

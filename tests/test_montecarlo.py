@@ -411,7 +411,7 @@ def test_dask_distributed_executor_gives_the_serial_results(serial):
         ((4,), {"executor": object()}, TypeError, "executor must be a concurrent.futures"),
         ((4,), {"scenario": {"psi0": 1.0}}, ValueError, "scenario has unknown name 'psi0'"),
         ((4,), {"scenario": {"gains": {"a1": 1.0, "beta": 20.0, "eps": -1.0}}}, ValueError,
-         "eps must be > 0"),
+         "eps must be >= 0"),
     ],
 )
 def test_rejections(args, kwargs, error, match):

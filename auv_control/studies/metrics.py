@@ -71,18 +71,18 @@ def _check_signal(name, value, n_t):
 
 def _check_eps(eps, batch):
     if isinstance(eps, numbers.Real) and not isinstance(eps, bool):
-        return check_real("eps", eps, positive=True)
+        return check_real("eps", eps, nonnegative=True)  # 0: the relay, reached at S = 0
     try:
         e = np.asarray(eps, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError(f"eps must be a positive number [rad/s], got {eps!r}") from None
+        raise TypeError(f"eps must be a number >= 0 [rad/s], got {eps!r}") from None
     if e.shape not in ((), (batch,)):
         raise ValueError(
             f"eps must be a number or an array of shape ({batch},), one per run; "
             f"got shape {e.shape}"
         )
-    if not np.all(np.isfinite(e) & (e > 0)):
-        raise ValueError(f"eps must be finite and > 0 [rad/s], got {eps!r}")
+    if not np.all(np.isfinite(e) & (e >= 0)):
+        raise ValueError(f"eps must be finite and >= 0 [rad/s], got {eps!r}")
     return e
 
 
@@ -136,7 +136,7 @@ def metrics_from_arrays(time, e1, s, tau, eps, tail=5.0):
     tau : array_like, shape like `e1`
         Control yaw moment [N·m].
     eps : float or array_like, shape (N,)
-        Boundary-layer width [rad/s], > 0, for the reaching time; one per run
+        Boundary-layer width [rad/s], >= 0, for the reaching time; one per run
         if it differs between runs.
     tail : float, optional
         Length [s] of the final window over which the steady-state error is
@@ -190,7 +190,7 @@ def metrics_from_arrays(time, e1, s, tau, eps, tail=5.0):
         If an argument is not numeric.
     ValueError
         If ``time`` is not 1-D and strictly increasing, the signals' shapes do
-        not match it or one another, a value is not finite, `eps` is not > 0,
+        not match it or one another, a value is not finite, `eps` is negative,
         or `tail` is not in ``(0, time[-1] - time[0]]``.
 
     See Also
@@ -278,7 +278,8 @@ def response_metrics(response, eps=None, tail=5.0):
         :func:`simulate`) with the outputs ``'e1'`` [rad], ``'s'`` [rad/s] and
         ``'tau'`` [N·m].
     eps : float, optional
-        Boundary-layer width [rad/s], > 0. Default: ``response.params['eps']``
+        Boundary-layer width [rad/s], >= 0 (0: the relay, reached at S = 0).
+        Default: ``response.params['eps']``
         (set when the gains were passed as ``params`` to :func:`simulate`, as
         :func:`run_scenario` does).
     tail : float, optional
