@@ -221,3 +221,20 @@ def test_depth_smc_has_an_implicit_map_with_the_widened_layer():
                               params={"phi_z": p["phi_z"] + period * p["eta_z"]})
     np.testing.assert_array_equal(
         implicit.output(0.0, [0.0], [15.0, -0.0689, 0.0, np.radians(-2.68), 15.05]), widened)
+
+
+def test_discretization_per_controller():
+    plant = ac.steering_plant()
+    reference = ac.reference_model()  # no implicit map: it stays explicit
+    smc = ac.smc_controller(feedforward=True)
+    times = np.linspace(0.0, 2.0, 21)
+    both = ac.simulate_sampled(plant, [reference, smc], times, period=0.2,
+                               discretization=[None, "implicit"], inputs={"psi_ref": 0.5},
+                               engine="numpy")
+    by_hand = ac.simulate_sampled(
+        plant, [reference, ac.sampled_controller(smc, 0.2, discretization="implicit")], times,
+        period=0.2, inputs={"psi_ref": 0.5}, engine="numpy")
+    np.testing.assert_array_equal(both.outputs["tau"], by_hand.outputs["tau"])
+    with pytest.raises(ValueError, match="one per controller \\(2\\)"):
+        ac.simulate_sampled(plant, [reference, smc], times, period=0.2,
+                            discretization=["implicit"])
