@@ -15,7 +15,7 @@ def test_readme_example_runs(monkeypatch, capsys):
     import matplotlib.pyplot as plt
 
     monkeypatch.setattr(plt, "show", lambda: None)
-    example, analysis = _blocks("python")
+    example, analysis, sampled = _blocks("python")
     exec(compile(example, "README.md", "exec"), {})
     printed = capsys.readouterr().out
     assert "heading after 20 s" in printed
@@ -23,6 +23,10 @@ def test_readme_example_runs(monkeypatch, capsys):
     exec(compile(analysis, "README.md", "exec"), {})
     printed = capsys.readouterr().out
     assert "phase margin  103.7 deg at 30.7" in printed and "peak |T|" in printed
+    exec(compile(sampled, "README.md", "exec"), {})
+    swings = dict(re.findall(r"(\w+): moment swing over the last 5 s (\S+) N·m",
+                             capsys.readouterr().out))
+    assert float(swings["explicit"]) > 100.0 > 1.0 > float(swings["implicit"])
 
 
 def test_ci_runs_the_readme_test_command_verbatim():
