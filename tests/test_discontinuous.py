@@ -137,7 +137,8 @@ def test_a_users_block_that_says_it_switches_is_refused(no_integration):
     match = r"block 'bang' switches discontinuously \(sgn e1 of the bang-bang law\)"
     with pytest.raises(ValueError, match=match):
         simulate(closed_loop(steering_plant(), bang), 5.0, x0=[0, 0, 1.0])
-    with pytest.raises(ValueError, match=match):  # a loop of compose(), as one system
+    composed = r"block 'loop' switches discontinuously \(in its part 'bang': sgn e1 of the"
+    with pytest.raises(ValueError, match=composed):  # a loop of compose(), as one system
         simulate(compose([ac.block_of(steering_plant()), bang], inplist=["psi_d", "d"]).nlsys(),
                  5.0)
     with pytest.raises(ValueError, match=match):

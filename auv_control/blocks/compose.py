@@ -245,7 +245,29 @@ def compose(
         params=params,
         feedthrough=any(depends[i] for i, _ in picked),
         check=check,
+        discontinuous=_Switching(blocks) if any(b.discontinuous for b in blocks) else None,
     )
+
+
+class _Switching:
+    """A composite's ``discontinuous``: the first of its blocks that switches, and why."""
+
+    __slots__ = ("blocks",)
+
+    def __init__(self, blocks):
+        self.blocks = tuple(blocks)
+
+    def __call__(self, params):
+        for block in self.blocks:
+            if block.discontinuous is not None:
+                own = {key: params.get(key, value) for key, value in block.params.items()}
+                reason = block.discontinuous(own)
+                if reason:
+                    return f"in its part {block.name!r}: {reason}"
+        return None
+
+    def __reduce__(self):
+        return (_Switching, (self.blocks,))
 
 
 class _Recipe:

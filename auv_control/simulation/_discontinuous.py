@@ -15,7 +15,6 @@ the block, the reason and the sampled remedy (DESIGN.md §9).
 
 import control as ct
 
-from ..blocks.compose import _Generated
 from ..blocks.protocol import Block
 
 __all__: list[str] = []
@@ -64,12 +63,7 @@ def _named_blocks(part, name=None):
         return
     if not isinstance(part, Block):
         return
-    yield (part.name if name is None else name), part
-    # A composite of compose() keeps its parts in the recipe of its generated functions.
-    function = part.update if isinstance(part.update, _Generated) else part.output
-    if isinstance(function, _Generated):
-        for block in function.recipe.arguments[0]:
-            yield from _named_blocks(block)
+    yield (part.name if name is None else name), part  # a compose() asks its own parts
 
 
 def refuse_discontinuous(parts, params, caller, what, remedy=None):
