@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+import auv_control as ac
 from auv_control import (
     SimulationError,
     SteeringParameters,
@@ -243,3 +244,24 @@ def test_input_the_system_lacks_is_an_error_only_when_given():
 def test_discrete_system_is_refused():
     with pytest.raises(ValueError, match="must be continuous-time"):
         simulate(ct.ss([[0.5]], [[1]], [[1]], [[0]], dt=0.1), T)
+
+
+@pytest.mark.parametrize(
+    "run, match",
+    [
+        (lambda: ac.simulate(ac.closed_loop(ac.steering_plant(), ac.smc_controller()), 1.0,
+                             rtoll=1e-3),
+         r"simulate got unknown keyword\(s\) 'rtoll' \(did you mean 'rtol'\?\)"),
+        (lambda: ac.simulate_sampled(ac.steering_plant(), ac.smc_controller(), 1.0, period=0.1,
+                                     discretisation="implicit"),
+         r"simulate_sampled got unknown keyword\(s\) 'discretisation' \(did you mean "
+         r"'discretization'\?\)"),
+        (lambda: ac.simulate_sampled_batch(ac.steering_plant(), ac.smc_controller(), 1.0,
+                                           period=0.1, bogus=1),
+         r"simulate_sampled_batch got unknown keyword\(s\) 'bogus'; the solver options"),
+    ],
+)
+def test_an_unknown_keyword_is_an_error_not_a_solver_warning(run, match):
+    # solve_ivp only warns about an option it does not know, and runs on
+    with pytest.raises(TypeError, match=match):
+        run()

@@ -33,6 +33,7 @@ from .response import (
     _input_signal,
     _time_vector,
     beyond_limit,
+    check_solver_options,
     given_inputs,
 )
 from .sampled import _check_period
@@ -229,15 +230,17 @@ def _signals(given, external, times):
     return {name: _signal(name, given.get(name, 0.0), times) for name in external}
 
 
-def _solver(solver_options):
-    options = dict(DEFAULT_SOLVER)
-    options.update(solver_options)
-    if "engine" in options:
-        raise TypeError("engine is an argument of simulate_sampled itself, not a solver option")
+#: The sampled simulators' own keywords (for the suggestion of a misspelt one).
+_SAMPLED_KEYWORDS = ("period", "delay", "delay_time", "psi_d", "d", "x0", "params",
+                     "actuator", "inputs", "limit", "engine", "discretization")
+
+
+def _solver(solver_options, caller="simulate_sampled"):
     for key in ("t_eval", "dense_output", "events"):
-        if key in options:
-            raise TypeError(f"solver option {key!r} is set by simulate_sampled itself")
-    return options
+        if key in solver_options:
+            raise TypeError(f"solver option {key!r} is set by {caller} itself")
+    check_solver_options(solver_options, caller, _SAMPLED_KEYWORDS)
+    return {**DEFAULT_SOLVER, **solver_options}
 
 
 def simulate_sampled(
@@ -379,7 +382,10 @@ def simulate_sampled(
     ------
     TypeError
         If `plant`, `actuator` or `controller` (or an entry of a sequence) is
-        of the wrong kind, or an argument has the wrong type.
+        of the wrong kind, an argument has the wrong type, or a keyword is
+        neither its own nor a solver option (``discretisation=`` would
+        otherwise reach ``solve_ivp``, which only warns; the message suggests
+        the near match).
     ValueError
         If `period` is not > 0, `delay` is not a whole number >= 0 (or its
         whole samples are given with a controller that is discrete already),

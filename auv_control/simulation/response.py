@@ -1,5 +1,6 @@
 """Simulation of a plant or closed loop, with checked inputs and loud failures."""
 
+import difflib
 import numbers
 
 import control as ct
@@ -17,6 +18,31 @@ __all__ = ["simulate", "SimulationError"]
 #: Solver settings that suit a boundary-layer law: an explicit Runge-Kutta
 #: pair with tolerances well below the boundary layer's scale.
 DEFAULT_SOLVER = {"method": "RK45", "rtol": 1e-7, "atol": 1e-9}
+
+#: The options of ``scipy.integrate.solve_ivp`` a caller may pass through (its
+#: methods' own: the step bounds, and the implicit methods' Jacobian options).
+SOLVER_OPTIONS = ("method", "rtol", "atol", "max_step", "first_step", "min_step",
+                  "vectorized", "jac", "jac_sparsity", "lband", "uband")
+
+
+def check_solver_options(options, caller, own=()):
+    """Raise TypeError for a keyword that is no solver option, naming it (private helper).
+
+    ``solve_ivp`` only *warns* about an option it does not know and runs on,
+    so a misspelt keyword (``discretisation=``) would run as if it had not
+    been given. `own` are the caller's other keywords, for the suggestion.
+    """
+    unknown = [key for key in options if key not in SOLVER_OPTIONS]
+    if unknown:
+        known = tuple(own) + SOLVER_OPTIONS
+        hints = [f"{key!r} (did you mean {close[0]!r}?)" if (
+            close := difflib.get_close_matches(key, known, n=1, cutoff=0.75)) else repr(key)
+                 for key in unknown]
+        raise TypeError(
+            f"{caller} got unknown keyword(s) {', '.join(hints)}; the solver options it "
+            f"passes to scipy.integrate.solve_ivp are {', '.join(SOLVER_OPTIONS)}"
+        )
+    return options
 
 #: Output spacing [s] when `T` is given as a final time.
 DEFAULT_DT = 0.01
@@ -217,6 +243,10 @@ def _state_at(system, resp, index):
     return dict(zip(system.state_labels, values, strict=True))
 
 
+#: simulate's own keywords (for the suggestion of a misspelt one).
+_SIMULATE_KEYWORDS = ("psi_d", "d", "x0", "params", "inputs", "limit", "fused")
+
+
 def simulate(
     system, T, psi_d=None, d=None, x0=None, params=None, inputs=None, *,
     limit=DIVERGENCE_LIMIT, fused=True, **solver_options
@@ -295,7 +325,9 @@ def simulate(
         If `system` is not a python-control IO system or an argument has the
         wrong type: a string where a number belongs, or an array in `params`
         (one run has one value per parameter; :func:`simulate_batch`
-        simulates many).
+        simulates many), or a keyword is neither its own nor a solver option
+        (``solve_ivp`` would only warn and run on; the message suggests the
+        near match).
     ValueError
         If `T` is not increasing, an input is given that the system lacks or
         has the wrong shape, `x0` is too long or not finite, `params` has an
@@ -346,7 +378,7 @@ def simulate(
     options = dict(DEFAULT_SOLVER)
     if np.any(np.ptp(signals, axis=1) > 0):
         options["max_step"] = float(np.min(np.diff(times)))
-    options.update(solver_options)
+    options.update(check_solver_options(solver_options, "simulate", _SIMULATE_KEYWORDS))
 
     block = fused_block(system) if fused else None
 

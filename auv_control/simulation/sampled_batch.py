@@ -133,7 +133,8 @@ def simulate_sampled_batch(
     TypeError
         If the plant, an actuator or a controller is not a block (a
         python-control system without array equations: :func:`simulate_sampled`
-        runs it), or an argument has the wrong type.
+        runs it), an argument has the wrong type, or a keyword is neither its
+        own nor a solver option (the message suggests the near match).
     ValueError
         If `period`, `delay`, `delay_time`, `x0`, `params` or `inputs` is invalid, the
         parts do not join (the messages of :func:`closed_loop`), per-run
@@ -218,7 +219,7 @@ def simulate_sampled_batch(
         value = given.get(name, 0.0)
         signals[name] = value if callable(value) else (lambda t, v=value: v)
     run_params = {**accepted, **run_values}
-    options = _solver(solver_options)
+    options = _solver(solver_options, "simulate_sampled_batch")
     plant_fed = set(wiring.side_free.values())
     samples = _sample_times(times[0], times[-1], period)
     kernel = select_engine(engine, side, ctrl, solver_options,
