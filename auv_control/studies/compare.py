@@ -1,4 +1,4 @@
-r"""Every heading controller on the same scenarios: a fair comparison.
+r"""Every heading controller on the same scenarios, continuous and sampled: a fair comparison.
 
 The controllers and how each is tuned (:func:`compare_controllers`), on the
 paper preset with ``psi(0) = 1`` rad and ``psi_d = 0``:
@@ -26,21 +26,48 @@ The scenarios (:func:`compare_scenarios`): nominal; four corners of the
 ±20 % box (all coefficients low, all high, the SMC's worst corner by
 :func:`worst_box_corner` and its mirror); a constant disturbance of 5 N·m;
 the paper's ``2 cos t``; measurement noise on ``psi`` and ``r``; an actuator
-limit of 50 N·m. The sampled-data and finned-plant cases are not part of it
-yet.
+limit of 50 N·m. The finned plant is not part of it.
 
-Every controller runs all scenarios in one batch of :func:`simulate_delayed`
-(fixed-step RK4, 2 ms: the super-twisting's ``|S|^(1/2)`` makes adaptive
-solvers crawl, and one integrator for all keeps the comparison even).
+The cases (:func:`compare`): every controller on every scenario
+
+- **continuous**, through the public :func:`simulate_batch` (adaptive RK45,
+  ``rtol = 1e-7`` and ``atol = 1e-9`` per run, all scenarios in one batch).
+  A controller that switches discontinuously (its block's
+  ``discontinuous``: the super-twisting's ``z' = -k2 sgn S``) cannot be
+  integrated so (the adaptive step collapses at every sign change, and a
+  fixed step tabulates its own artefact: a fixed-step RK4 of 2 ms held the
+  super-twisting at ``-1.47`` N·m and ``5e-5`` rad off with no disturbance
+  at all); it runs as it runs, sampled, and its continuous case is the
+  sampled law at a fast period (``fast_period``, 1 ms by default), implicit
+  where it has an implicit form (explicit otherwise), and labelled so;
+- **sampled**, through the public :func:`simulate_sampled_batch`: the
+  controller computed at the samples ``t_k = k T`` (no computation delay),
+  its moment held in between (zero-order hold), the plant integrated
+  between the samples; at each period of ``periods`` (20, 50 and 100 ms by
+  default) and each discretisation of ``discretizations``: ``'explicit'``
+  (forward Euler on the controller's states, the switching value at the
+  measured sliding variable) and ``'implicit'`` (the switching value at the
+  predicted one: the boundary-layer SMC and ISMC as the law with ``eps + T
+  beta``, the super-twisting in Brogliato, Polyakov & Efimov's closed form;
+  :func:`sampled_controller`). The PID and the LQR are continuous, linear
+  laws: they have no implicit form (the explicit one is their
+  discretisation), so they have no implicit cases; nor has any controller
+  without an implicit form.
+
+The measurement noise (standard deviation 1e-3 rad on ``psi`` and 1e-3 rad/s
+on ``r``) is one realisation per seed: independent draws every 10 ms, linear
+in between. It enters the controller's measurements only (the steady error
+is the true heading's): a continuous controller sees it continuously, a
+sampled one reads it at its samples, an independent draw at each sample for
+periods that are whole multiples of 10 ms.
 
 All the steady metrics are taken over the same final window ``W``, by
 default ``4 pi`` s (two periods of the paper's ``2 cos t``, so a periodic
 steady state gives the same numbers whatever the run's length; with the
 default 30 s run it starts at 17.4 s, after every loop has settled, the
-ISMC's slow integral included: the metrics of 30 s and 40 s runs agree to
-0.3 %): the
-steady-state error (max ``|e1|``), the RMS moment and the energy
-(:math:`\int_W \tau^2 dt`), and the chattering.
+ISMC's slow integral included): the steady-state error (max ``|e1|``), the
+RMS moment and the energy (:math:`\int_W \tau^2 dt`), and the chattering,
+all on the output grid of 5 ms.
 
 The chattering metric (:func:`chattering_rms`) is the **RMS of the moment's
 high-frequency part** over the window: the moment minus its centred moving
@@ -56,24 +83,31 @@ A smooth moment (the ``2 cos t`` rejection) scores
 ``(1 - sin(h/2)/(h/2)) A / sqrt(2)``, about ``4e-4 A``, whatever the
 integration step; a moment switching faster than ``1/h`` scores about its
 switching amplitude. Unlike a total variation it does not grow as the step
-shrinks on a Hölder-continuous moment (the super-twisting's).
+shrinks on a Hölder-continuous moment (the super-twisting's). A held moment
+is a staircase: a smooth one held every ``T`` scores about ``|tau'| T /
+sqrt(12)`` on its own (what the actuator is asked for), far below the
+numerical chattering of an explicit sliding mode.
 """
 
 import dataclasses
+import numbers
+from collections.abc import Sequence
 
 import numpy as np
 import scipy.integrate
 import scipy.optimize
 
-from .._validation import check_count, check_real
-from ..analysis.delayed import simulate_delayed
-from ..blocks.compose import compose
-from ..blocks.protocol import Block, block_of
+from .._validation import check_choice, check_count, check_real
+from ..blocks.protocol import block_of
 from ..controllers.lqr import lqr_controller, lqr_design
 from ..controllers.pid import pid_controller
 from ..controllers.sliding_mode import ismc_controller, smc_controller
 from ..controllers.super_twisting import sta_controller
-from ..vehicles.dynamics import STATES, yaw_inertia
+from ..simulation.batch import simulate_batch
+from ..simulation.response import SimulationError
+from ..simulation.sampled_batch import simulate_sampled_batch
+from ..vehicles.actuators import clip
+from ..vehicles.dynamics import yaw_inertia
 from ..vehicles.parameters import SteeringParameters, check_parameters
 from ..vehicles.plant import steering_plant
 from .metrics import metrics_from_arrays
@@ -108,7 +142,24 @@ SMOOTHING = 0.1
 #: No actuator limit [N·m] (a clip at a bound never reached).
 NO_LIMIT = 1e12
 
+#: Sampling periods [s] of the sampled cases by default (50, 20 and 10 Hz).
+DEFAULT_PERIODS = (0.02, 0.05, 0.1)
 
+#: The discretisations of the sampled cases, those of ``sampled_controller``.
+DISCRETIZATIONS = ("explicit", "implicit")
+
+#: Period [s] of the sampled law that stands in for a discontinuous controller's
+#: continuous case (the super-twisting's): the remedy ``simulate`` names.
+FAST_PERIOD = 1e-3
+
+#: Spacing [s] of the output grid: the responses stored and the metrics.
+OUTPUT_STEP = 5e-3
+
+#: Spacing [s] of the measurement noise's independent draws (linear in between).
+NOISE_STEP = 0.01
+
+#: The measurements the noise enters, with the scenario's noise input of each.
+NOISY = {"r": "n_r", "psi": "n_psi"}
 def chattering_rms(time, tau, window=DEFAULT_WINDOW, smoothing=SMOOTHING):
     """RMS of the moment minus its moving mean over the final window.
 
@@ -294,32 +345,55 @@ def compare_scenarios(model=None):
     ]
 
 
-def _controller_side(controller):
-    """Sensor (noise added), controller and limiter composed into one controller block."""
-    c = block_of(controller, "controller")
-    sensor = Block(
-        "sensor", inputs=["v", "r", "psi", "n_r", "n_psi"], outputs=["v_m", "r_m", "psi_m"],
-        output=lambda t, x, u, p: [u[0], u[1] + u[3], u[2] + u[4]],
-    )
-    limiter = Block(
-        "limiter", inputs=["tau_c"], outputs=["tau"],
-        output=lambda t, x, u, p: [np.clip(u[0], -p["max_moment"], p["max_moment"])],
-        params={"max_moment": NO_LIMIT},
-    )
-    references = [u for u in c.inputs if u not in STATES]
-    measured = [u for u in c.inputs if u in STATES]
-    others = [y for y in c.outputs if y != "tau"]
-    return compose(
-        [sensor, c, limiter],
-        connections=[[f"{c.name}.{y}", f"sensor.{y}_m"] for y in measured]
-        + [["limiter.tau_c", f"{c.name}.tau"]],
-        inplist=[f"{c.name}.{u}" for u in references]
-        + [f"sensor.{u}" for u in ("v", "r", "psi", "n_r", "n_psi")],
-        inputs=references + ["v", "r", "psi", "n_r", "n_psi"],
-        outlist=["limiter.tau"] + [f"{c.name}.{y}" for y in others],
-        outputs=["tau"] + others,
-        name="side",
-    )
+def _measured(controller, argument):
+    """The controller as the comparison runs it: noisy measurements in, its moment clipped.
+
+    The controller's own equations fed ``r + n_r`` and ``psi + n_psi`` (inputs
+    ``n_r``, ``n_psi`` added), its ``tau`` clipped to ``±max_moment`` (a
+    parameter, default no limit); its implicit map, if it has one, wrapped
+    alike, and its ``discontinuous`` kept. (:func:`compose` would join a
+    sensor and a limiter by name, but the composite would have no implicit
+    map.)
+    """
+    block = block_of(controller, argument)
+    if "tau" not in block.outputs:
+        raise ValueError(f"{argument} {block.name!r} has no output 'tau' (it has "
+                         f"{', '.join(block.outputs)}); the comparison drives the yaw moment")
+    if "max_moment" in block.params or set(NOISY.values()) & set(block.inputs):
+        raise ValueError(f"{argument} {block.name!r} has a parameter 'max_moment' or an input "
+                         "'n_r' or 'n_psi', which the comparison adds; rename them")
+    n = len(block.inputs)
+    noisy = {block.inputs.index(y): n + k for k, y in enumerate(NOISY) if y in block.inputs}
+    inputs = tuple(block.inputs) + tuple(NOISY.values())
+    k_tau = block.outputs.index("tau")
+
+    def feed(u):
+        return [u[i] + u[noisy[i]] if i in noisy else u[i] for i in range(n)]
+
+    def wrap(law):
+        def output(t, x, u, p):
+            y = list(law.outputs_of(t, x, feed(u), p))
+            y[k_tau] = clip(y[k_tau], -p["max_moment"], p["max_moment"])
+            return y
+
+        def update(t, x, u, p):
+            return law.update(t, x, feed(u), p)
+
+        def check(t, x, u, p):
+            return law.check(t, x, feed(u), p)
+
+        return dataclasses.replace(
+            law, inputs=inputs, output=output, update=update if law.update else None,
+            check=check if law.check else None, feedthrough=True,
+            params={**law.params, "max_moment": NO_LIMIT},
+        )
+
+    implicit = None
+    if block.implicit is not None:
+        def implicit(period):
+            return wrap(block.implicit(period))
+
+    return dataclasses.replace(wrap(block), implicit=implicit)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -331,24 +405,37 @@ class CompareResult:
     scenarios : list of str
         Scenario names, in run order.
     metrics : dict of str to dict of str to ndarray
-        ``metrics[controller][metric]``: one value per scenario (see
+        ``metrics[case][metric]``: one value per scenario (see
         :data:`COMPARE_METRICS` for names and units; NaN for a run that
-        diverged), and ``metrics[controller]['diverged']``, one bool per
-        scenario.
+        diverged), and ``metrics[case]['diverged']``, one bool per scenario.
+        A case is labelled by its controller's name for the continuous case
+        (``'smc'``), and ``'<controller> <discretization> <period> ms'`` for
+        a sampled one (``'smc implicit 20 ms'``), also where it stands in for
+        the continuous case (``'sta implicit 1 ms'``).
     time : ndarray
-        Sample times [s] of the stored responses.
+        Sample times [s] of the stored responses (the output grid).
     psi : dict of str to ndarray
-        Heading [rad] by controller, shape ``(n_t, n_scenarios)``.
+        Heading [rad] by case, shape ``(n_t, n_scenarios)``.
     tau : dict of str to ndarray
-        Moment applied to the plant [N·m], same shape.
+        Moment applied to the plant [N·m] (held between the samples in a
+        sampled case), same shape.
     settings : dict
-        ``T``, ``dt``, ``window``, ``seed`` of the run.
+        ``T``, ``window``, ``seed``, ``periods``, ``discretizations``,
+        ``fast_period``, ``output_step`` of the run, and ``omitted``: the
+        controllers without an implicit form, whose implicit cases were left
+        out.
+    cases : dict of str to dict, optional
+        By case label, in run order: ``controller`` (its name),
+        ``discretization`` (None, ``'explicit'`` or ``'implicit'``),
+        ``period`` [s] (None for a continuous run) and ``group``
+        (``'continuous'``, also for a sampled stand-in, or ``'sampled'``).
+        Default empty: every label is a continuous case of that name.
 
     Examples
     --------
     >>> from auv_control import CompareResult
-    >>> CompareResult([], {}, None, {}, {}, {}).scenarios
-    []
+    >>> CompareResult([], {}, None, {}, {}, {}).cases
+    {}
     """
 
     scenarios: list
@@ -357,20 +444,158 @@ class CompareResult:
     psi: dict
     tau: dict
     settings: dict
+    cases: dict = dataclasses.field(default_factory=dict)
 
 
-def compare(controllers=None, *, T=30.0, dt=2e-3, window=DEFAULT_WINDOW, seed=0, model=None,
-            progress=None):
-    """Run every controller on every scenario and measure them alike.
+def _label(name, discretization, period):
+    return name if period is None else f"{name} {discretization} {period * 1e3:g} ms"
+
+
+def _periods(periods, T):
+    if isinstance(periods, (str, numbers.Number)) or not np.iterable(periods):
+        raise TypeError(f"periods must be a sequence of sampling periods [s] (() for the "
+                        f"continuous cases only), got {periods!r}")
+    checked = []
+    for i, period in enumerate(periods):
+        period = check_real(f"periods[{i}]", period, positive=True)
+        if not period < T:
+            raise ValueError(f"periods[{i}] = {period!r} s must be shorter than T = {T!r} s")
+        if period in checked:
+            raise ValueError(f"periods repeats {period!r} s")
+        checked.append(period)
+    return tuple(checked)
+
+
+def _discretizations(discretizations):
+    if isinstance(discretizations, str) or not isinstance(discretizations, Sequence):
+        choices = ", ".join(map(repr, DISCRETIZATIONS))
+        raise TypeError(f"discretizations must be a sequence of {choices} (a str is not: "
+                        f"give ({discretizations!r},)), got {discretizations!r}")
+    checked = tuple(check_choice(f"discretizations[{i}]", d, DISCRETIZATIONS)
+                    for i, d in enumerate(discretizations))
+    if len(set(checked)) != len(checked):
+        raise ValueError(f"discretizations repeats a name: {discretizations!r}")
+    return checked
+
+
+def _scenarios(scenarios, names):
+    """The indices of the chosen scenarios among `names` (None: all)."""
+    if scenarios is None:
+        return np.arange(len(names))
+    if isinstance(scenarios, str) or not isinstance(scenarios, Sequence):
+        raise TypeError(f"scenarios must be a sequence of scenario names (a str is not: give "
+                        f"[{scenarios!r}]), got {scenarios!r}")
+    for i, name in enumerate(scenarios):
+        check_choice(f"scenarios[{i}]", name, names)
+    if len(set(scenarios)) != len(scenarios) or not scenarios:
+        raise ValueError(f"scenarios must name at least one scenario, each once; got "
+                         f"{list(scenarios)!r}")
+    return np.array([names.index(name) for name in scenarios])
+
+
+def _noise(times, sigma, rng):
+    """The noise on ``r`` and ``psi``: callables ``n(t)`` of shape (N,), linear between draws."""
+    count = int(np.ceil(times[-1] / NOISE_STEP)) + 2
+    draws = rng.standard_normal((len(NOISY), count, sigma.size)) * sigma
+
+    def signal(k):
+        def noise(t):
+            i = min(int(t / NOISE_STEP), count - 2)
+            f = t / NOISE_STEP - i
+            return (1.0 - f) * draws[k, i] + f * draws[k, i + 1]
+
+        return noise
+
+    return {name: signal(k) for k, name in enumerate(NOISY.values())}
+
+
+def _runs(case, block, plant, times, params, d0, d1, noise, runs):
+    """psi [rad] and tau [N·m], shape (len(runs), n_t), of the runs `runs` of one case.
+
+    `noise` is None for runs without noise: a continuous loop then has constant
+    inputs, and the adaptive solver its long steps.
+    """
+    p = {key: value[runs] for key, value in params.items()}
+    if noise is None:
+        inputs = dict.fromkeys(NOISY.values(), 0.0)
+    else:
+        inputs = {key: (lambda t, f=f: f(t)[runs]) for key, f in noise.items()}
+    a, b = d0[runs], d1[runs]
+    if case["period"] is None:
+        res = simulate_batch(times, p, controller=block, plant=plant, x0=[0.0, 0.0, 1.0],
+                             d=a, d_amplitude=b, inputs=inputs, engine="numpy")
+    else:
+        res = simulate_sampled_batch(
+            plant, block, times, period=case["period"], discretization=case["discretization"],
+            x0=[0.0, 0.0, 1.0], d=lambda t: a + b * np.cos(t), params=p, inputs=inputs,
+            engine="numpy",
+        )
+    return res.outputs["psi"], res.outputs["tau"]
+
+
+def _solve(case, block, plant, times, params, d0, d1, noise, noisy):
+    """All scenarios of one case: psi and tau (N, n_t) and which runs diverged.
+
+    One batch, or, for a continuous case, two: the runs without noise apart
+    from the `noisy` ones (whose input varies in time and holds the adaptive
+    solver's steps to the output grid's). A batch in which a run diverges is
+    run again one run at a time, to find every run that does.
+    """
+    n = d0.size
+    psi, tau = np.full((n, times.size), np.nan), np.full((n, times.size), np.nan)
+    failed = np.zeros(n, dtype=bool)
+    everything = np.arange(n)
+    if case["period"] is None:
+        groups = [(everything[~noisy], None), (everything[noisy], noise)]
+    else:
+        groups = [(everything, noise)]
+    for runs, signals in groups:
+        if not runs.size:
+            continue
+        try:
+            psi[runs], tau[runs] = _runs(case, block, plant, times, params, d0, d1, signals,
+                                         runs)
+            continue
+        except SimulationError:
+            pass  # the batch names one run that diverged: find every one
+        for j in runs:
+            try:
+                one = _runs(case, block, plant, times, params, d0, d1, signals, np.array([j]))
+            except SimulationError:
+                failed[j] = True
+                continue
+            psi[j], tau[j] = one[0][0], one[1][0]
+    return psi, tau, failed
+
+
+def compare(controllers=None, *, scenarios=None, T=30.0, periods=DEFAULT_PERIODS,
+            discretizations=DISCRETIZATIONS, fast_period=FAST_PERIOD, window=DEFAULT_WINDOW,
+            seed=0, model=None, progress=None):
+    """Run every controller on every scenario, continuous and sampled, and measure them alike.
 
     Parameters
     ----------
-    controllers : dict of str to control.NonlinearIOSystem, optional
-        Controllers by name; default :func:`compare_controllers`.
+    controllers : dict of str to control.NonlinearIOSystem or Block, optional
+        Controllers by name, each a block (or a system built from one) with
+        the output ``tau``; default :func:`compare_controllers`.
+    scenarios : sequence of str, optional
+        Names of the scenarios to run, among those of
+        :func:`compare_scenarios` (in the order given); default all nine.
+        The noise is the same realisation whichever are chosen.
     T : float, optional
         Duration [s] of each run, > `window`; default 30 s.
-    dt : float, optional
-        Fixed integration step [s]; default 2 ms.
+    periods : sequence of float, optional
+        Sampling periods [s] of the sampled cases, each > 0 and < `T`;
+        default ``(0.02, 0.05, 0.1)``. ``()``: the continuous cases only.
+    discretizations : sequence of {'explicit', 'implicit'}, optional
+        The discretisations of the sampled cases (see the module's notes);
+        default both. A controller without an implicit form (the PID, the
+        LQR) has no implicit cases; ``settings['omitted']`` names it.
+    fast_period : float, optional
+        Sampling period [s], > 0, of the sampled law that stands in for the
+        continuous case of a controller that switches discontinuously (its
+        block's ``discontinuous``: the super-twisting), implicit where it has
+        an implicit form, else explicit; default 1 ms.
     window : float, optional
         Final window [s] of the steady-state error, RMS moment, energy and
         chattering; default ``4 pi`` s (two periods of ``2 cos t``).
@@ -379,35 +604,76 @@ def compare(controllers=None, *, T=30.0, dt=2e-3, window=DEFAULT_WINDOW, seed=0,
     model : SteeringParameters, optional
         The nominal model of the scenarios; default the paper preset.
     progress : callable, optional
-        Called as ``progress(done, total)`` after each controller.
+        Called as ``progress(done, total)`` after each case.
 
     Returns
     -------
     CompareResult
+        Its ``cases`` in run order: the continuous case of every controller,
+        then, for each period and each discretisation, every controller that
+        has that discretisation.
 
     Raises
     ------
-    TypeError, ValueError
-        If an argument is out of range or of the wrong type.
+    TypeError
+        If an argument has the wrong type (`scenarios`, `periods` or
+        `discretizations` not a sequence, `seed` not an int, a controller
+        not a block).
+    ValueError
+        If a value is out of range (`T`, `window`, a period, `fast_period`),
+        a scenario or a discretisation is unknown or repeated, a period
+        repeats, or a controller has no output ``tau``.
 
     Examples
     --------
+    The SMC continuous and sampled at 50 ms, both discretisations:
+
     >>> from auv_control import compare, compare_controllers
     >>> c = compare_controllers()
-    >>> result = compare({"smc": c["smc"]}, T=6.0, dt=4e-3, window=2.0)
+    >>> result = compare({"smc": c["smc"]}, T=6.0, periods=(0.05,), window=2.0)
+    >>> list(result.cases)
+    ['smc', 'smc explicit 50 ms', 'smc implicit 50 ms']
     >>> result.scenarios[8], float(result.metrics["smc"]["peak_moment"][8])
     ('|tau| <= 50 N·m', 50.0)
     """
     T = check_real("T", T, positive=True)
-    dt = check_real("dt", dt, positive=True)
     window = check_real("window", window, positive=True)
     if not window < T:
         raise ValueError(f"window = {window!r} s must be shorter than T = {T!r} s")
+    periods = _periods(periods, T)
+    discretizations = _discretizations(discretizations)
+    fast_period = check_real("fast_period", fast_period, positive=True)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise TypeError(f"seed must be an int >= 0, got {seed!r}")
     controllers = compare_controllers(model) if controllers is None else dict(controllers)
     check_count("number of controllers", len(controllers))
-    scenarios = compare_scenarios(model)
+    blocks = {name: _measured(c, f"controllers[{name!r}]") for name, c in controllers.items()}
+
+    cases, omitted = {}, []
+    for name, block in blocks.items():
+        reason = None if block.discontinuous is None else block.discontinuous(dict(block.params))
+        if reason is None:
+            cases[name] = {"controller": name, "discretization": None, "period": None,
+                           "group": "continuous"}
+        else:  # not integrable by an adaptive solver: sampled fast
+            kind = "implicit" if block.implicit is not None else "explicit"
+            cases[_label(name, kind, fast_period)] = {
+                "controller": name, "discretization": kind, "period": fast_period,
+                "group": "continuous"}
+    for period in periods:
+        for kind in discretizations:
+            for name, block in blocks.items():
+                if kind == "implicit" and block.implicit is None:
+                    if name not in omitted:
+                        omitted.append(name)
+                    continue
+                cases.setdefault(_label(name, kind, period), {
+                    "controller": name, "discretization": kind, "period": period,
+                    "group": "sampled"})
+
+    every = compare_scenarios(model)
+    chosen = _scenarios(scenarios, [s["name"] for s in every])
+    scenarios = [every[j] for j in chosen]
     n = len(scenarios)
     plant = steering_plant(check_parameters("model", model))
     params = {
@@ -419,38 +685,35 @@ def compare(controllers=None, *, T=30.0, dt=2e-3, window=DEFAULT_WINDOW, seed=0,
     )
     d0 = np.array([s["d"] for s in scenarios])
     d1 = np.array([s["d_amplitude"] for s in scenarios])
-    sigma = np.array([s["noise"] for s in scenarios])
-    rate = 100.0  # noise samples per second, held between samples
-    rng = np.random.default_rng(seed)
-    samples = rng.standard_normal((2, int(T * rate) + 2, n)) * sigma
+    times = np.linspace(0.0, T, int(np.ceil(T / OUTPUT_STEP - 1e-9)) + 1)
+    sigma = np.array([s["noise"] for s in every])
+    draws = _noise(times, sigma, np.random.default_rng(seed))  # all nine: the same noise
+    noise = {key: (lambda t, f=f: f(t)[chosen]) for key, f in draws.items()}
+    noisy = sigma[chosen] > 0
 
-    def noise(k):
-        return lambda t: samples[k, int(t * rate)]
-
-    inputs = {"d": lambda t: d0 + d1 * np.cos(t), "n_psi": noise(0), "n_r": noise(1)}
     metrics, psi, tau = {}, {}, {}
-    for i, (name, controller) in enumerate(controllers.items()):
-        side = _controller_side(controller)
-        given = {k: v for k, v in inputs.items() if k in side.inputs or k == "d"}
-        resp = simulate_delayed(plant, side, T, dt=dt, x0={"psi": 1.0}, inputs=given,
-                                params=params, on_divergence="nan")
-        good = ~resp.failed
-        e1 = resp.states["psi"].T[good]
-        moment = resp.outputs["tau"].T[good]
-        base = metrics_from_arrays(resp.time, e1, np.zeros_like(e1), moment, 1.0, tail=window)
-        base["rms_moment"], base["control_energy"] = _window_moments(resp.time, moment, window)
-        base["chattering"] = chattering_rms(resp.time, moment, window)
-        metrics[name] = {}
+    for i, (label, case) in enumerate(cases.items()):
+        heading, moment, failed = _solve(case, blocks[case["controller"]], plant, times,
+                                         params, d0, d1, noise, noisy)
+        good = ~failed
+        e1, held = heading[good], moment[good]
+        base = metrics_from_arrays(times, e1, np.zeros_like(e1), held, 1.0, tail=window)
+        base["rms_moment"], base["control_energy"] = _window_moments(times, held, window)
+        base["chattering"] = chattering_rms(times, held, window)
+        metrics[label] = {}
         for key in COMPARE_METRICS:
             values = np.full(n, np.nan)  # a run that diverged has no metrics
             values[good] = base[key]
-            metrics[name][key] = values
-        metrics[name]["diverged"] = resp.failed
-        psi[name], tau[name] = resp.states["psi"], resp.outputs["tau"]
+            metrics[label][key] = values
+        metrics[label]["diverged"] = failed
+        psi[label], tau[label] = heading.T, moment.T
         if progress is not None:
-            progress(i + 1, len(controllers))
-    return CompareResult([s["name"] for s in scenarios], metrics, resp.time, psi, tau,
-                         {"T": T, "dt": dt, "window": window, "seed": seed})
+            progress(i + 1, len(cases))
+    settings = {"T": T, "window": window, "seed": seed, "periods": periods,
+                "discretizations": discretizations if periods else (),
+                "fast_period": fast_period, "output_step": OUTPUT_STEP, "omitted": omitted}
+    return CompareResult([s["name"] for s in scenarios], metrics, times, psi, tau, settings,
+                         cases)
 
 
 def _cell(value, diverged):
@@ -461,8 +724,21 @@ def _cell(value, diverged):
     return f"{value:.3g}"
 
 
+def _cases(result):
+    """The result's cases; every label a continuous case when it has none (older results)."""
+    return result.cases or {name: {"controller": name, "discretization": None, "period": None,
+                                   "group": "continuous"} for name in result.metrics}
+
+
+def _run_as(case):
+    if case["period"] is None:
+        return "continuous"
+    text = f"{case['discretization']}, {case['period'] * 1e3:g} ms"
+    return text + " (for continuous)" if case["group"] == "continuous" else text
+
+
 def compare_markdown(result):
-    """The comparison as a Markdown report: one table per metric, scenarios by controllers.
+    """The comparison as a Markdown report: one table per metric, cases by scenarios.
 
     Parameters
     ----------
@@ -472,7 +748,11 @@ def compare_markdown(result):
     Returns
     -------
     str
-        Markdown text (``compare.md`` of ``auv-control compare``).
+        Markdown text (``compare.md`` of ``auv-control compare``): how the
+        cases ran, then one table per metric of :data:`COMPARE_METRICS`, a
+        row per case (its controller and how it ran: ``continuous``,
+        ``explicit, 20 ms``, ``implicit, 1 ms (for continuous)``), a column
+        per scenario.
 
     Examples
     --------
@@ -481,30 +761,52 @@ def compare_markdown(result):
     >>> m = {"smc": {k: np.array([1.0]) for k in ("settling_time", "overshoot",
     ...      "steady_state_error_max", "peak_moment", "rms_moment", "chattering",
     ...      "control_energy")} | {"diverged": np.array([False])}}
-    >>> r = CompareResult(["nominal"], m, None, {}, {}, {"T": 20.0, "dt": 0.002,
-    ...                   "window": 5.0, "seed": 0})
-    >>> print(compare_markdown(r).splitlines()[0])
-    # Heading controllers compared
+    >>> r = CompareResult(["nominal"], m, None, {}, {}, {"T": 20.0, "window": 5.0, "seed": 0})
+    >>> text = compare_markdown(r).splitlines()
+    >>> text[0]
+    '# Heading controllers compared'
+    >>> [line for line in text if line.startswith("| smc")][0]
+    '| smc | continuous | 1 |'
     """
-    names = list(result.metrics)
+    cases = _cases(result)
     s = result.settings
+    stand_ins = {c["controller"]: c for c in cases.values()
+                 if c["group"] == "continuous" and c["period"] is not None}
     lines = [
         "# Heading controllers compared",
         "",
-        f"Paper preset, psi(0) = 1 rad, psi_d = 0, {s['T']:g} s runs, fixed-step RK4 of "
-        f"{s['dt'] * 1e3:g} ms, noise seed {s['seed']}. Steady-state error, RMS moment, "
-        f"energy and chattering (RMS of tau minus its {SMOOTHING:g} s moving mean) over the "
-        f"last {s['window']:.4g} s; settling "
-        "to 2 % of the initial error ('never': still outside the band at the end).",
+        f"Paper preset, psi(0) = 1 rad, psi_d = 0, {s['T']:g} s runs, noise seed "
+        f"{s['seed']}. Continuous cases: simulate_batch (adaptive RK45, rtol 1e-7 and "
+        "atol 1e-9 per run). Sampled cases: simulate_sampled_batch, the moment computed at "
+        "the samples (no delay) and held between them; 'explicit' takes the switching value "
+        "at the measured sliding variable (forward Euler), 'implicit' at the predicted one.",
+        "",
+    ]
+    for name, case in stand_ins.items():
+        lines += [f"{name} switches discontinuously (sgn S): an adaptive solver cannot "
+                  f"integrate it, so its continuous case is the law sampled at "
+                  f"{case['period'] * 1e3:g} ms, {case['discretization']} "
+                  "('for continuous').", ""]
+    if s.get("omitted"):
+        lines += [f"{', '.join(s['omitted'])}: no implicit form (continuous laws, whose "
+                  "explicit discretisation is the one they have), so no implicit rows.", ""]
+    grid = f" on a {s['output_step'] * 1e3:g} ms output grid" if "output_step" in s else ""
+    lines += [
+        f"Steady-state error, RMS moment, energy and chattering (RMS of tau minus its "
+        f"{SMOOTHING:g} s moving mean) over the last {s['window']:.4g} s{grid}; settling to "
+        "2 % of the initial error ('never': still outside the band at the end; 'diverged': "
+        "the run passed the divergence bound).",
         "",
     ]
     for key, unit in COMPARE_METRICS.items():
         lines += [f"## {key.replace('_', ' ')} [{unit}]", "",
-                  "| scenario | " + " | ".join(names) + " |",
-                  "|---|" + "---|" * len(names)]
-        for j, scenario in enumerate(result.scenarios):
-            cells = [_cell(float(result.metrics[c][key][j]), result.metrics[c]["diverged"][j])
-                     for c in names]
-            lines.append(f"| {scenario} | " + " | ".join(cells) + " |")
+                  "| controller | run as | " + " | ".join(result.scenarios) + " |",
+                  "|---|---|" + "---|" * len(result.scenarios)]
+        for label, case in cases.items():
+            m = result.metrics[label]
+            cells = [_cell(float(m[key][j]), m["diverged"][j])
+                     for j in range(len(result.scenarios))]
+            lines.append(f"| {case['controller']} | {_run_as(case)} | " + " | ".join(cells)
+                         + " |")
         lines.append("")
     return "\n".join(lines)
