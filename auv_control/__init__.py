@@ -204,6 +204,7 @@ Sampled-data control
    chatter_map
    ChatterMap
    plot_chatter_map
+   plot_chatter_comparison
    plot_sampled_responses
 
 The 6-DOF REMUS 100

@@ -3,6 +3,7 @@
 import control as ct
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 import auv_control as ac
 from auv_control import (
@@ -457,3 +458,228 @@ def test_a_discrete_controller_is_refused_with_the_remedy(analysis):
     with pytest.raises(ValueError, match=r"controller 'pd' is discrete \(dt = 0.05\); this "
                                          r"analysis samples a continuous controller itself"):
         call()
+
+
+# -- explicit against implicit ------------------------------------------------------------
+
+
+def test_the_implicit_map_is_calm_and_unbiased_where_the_explicit_one_chatters():
+    # The paper preset at 0.1 and 0.2 s, two and four times the explicit bound
+    # 2 eps / beta = 50 ms: the explicit loop is unstable at rest and cycles with a
+    # heading bias (the bilinear yaw moment rectifies the cycle); the implicit one is
+    # stable at rest, settles, and keeps no bias.
+    kw = dict(duration=8.0, window=2.0)
+    explicit = ac.chatter_map([0.1, 0.2], [EPS], **kw)
+    implicit = ac.chatter_map([0.1, 0.2], [EPS], discretization="implicit", **kw)
+    assert explicit.discretization == "explicit" and implicit.discretization == "implicit"
+    assert explicit.chattering.all() and not implicit.chattering.any()
+    assert np.all(explicit.amplitude > 100 * explicit.threshold)  # a swing of ~240 N m
+    assert np.all(implicit.amplitude < 0.1 * implicit.threshold)
+    assert np.all(explicit.spectral_radius > 1) and np.all(implicit.spectral_radius < 1)
+    assert explicit.bias[0, 0, 0] < -0.1  # rad, at 0.1 s
+    assert np.all(np.abs(implicit.bias) < 2e-3)
+    assert not explicit.diverged.any() and not implicit.diverged.any()
+    # the bound: beta T / eps < 2 explicit, none implicit (beta T / (eps + T beta) < 1)
+    assert explicit.bound[0, 0] == pytest.approx(2 * EPS / BETA)
+    assert implicit.bound[0, 0] == np.inf
+    # no box: the ranges are the nominal numbers
+    assert implicit.box == 0 and implicit.coefficients == ()
+    assert implicit.box_amplitude.shape == (0, 1, 2, 1)
+    np.testing.assert_array_equal(explicit.amplitude_range, [explicit.amplitude] * 2)
+    np.testing.assert_array_equal(explicit.onset_range, [explicit.onset] * 2)
+    assert explicit.onset[0, 0] == 0.1 and np.isnan(implicit.onset[0, 0])
+
+
+def test_implicit_sampled_loop_on_the_undamped_plant_closed_form():
+    # Without yaw damping and sway coupling (N_r = N_v = Y_rdot = 0) and with the
+    # model the plant, the ZOH plant in (psi, r) is the double integrator under the
+    # held acceleration u = -a1 r - b' S (the cancelled f is 0), b' = beta / eps
+    # explicit, beta / (eps + T beta) implicit. So
+    #   A = [[1 - T^2 b' a1 / 2, T - T^2 (a1 + b') / 2], [-T b' a1, 1 - T (a1 + b')]],
+    #   trace 2 - T (a1 + b') - T^2 a1 b' / 2, det 1 - T (a1 + b') + T^2 a1 b' / 2,
+    # plus the sway pole exp(T Y_v / (m - Y_vdot)). Jury's test leaves one condition,
+    # 1 + trace + det = 4 - 2 T (a1 + b') > 0: the loop is stable iff T (a1 + b') < 2;
+    # explicit T < 2 / (a1 + beta / eps) = 48.8 ms, implicit about 1.02 s.
+    model = PAPER.replace(N_r=0.0, N_v=0.0, Y_rdot=0.0)
+    plant, smc = steering_plant(model), smc_controller(model)
+    a1 = 1.0
+    sway = np.exp(model.Y_v / (model.m - model.Y_vdot) * np.array([0.04, 0.3, 0.9]))
+
+    def gain(T, discretization):
+        return BETA / EPS if discretization == "explicit" else BETA / (EPS + T * BETA)
+
+    for discretization in ("explicit", "implicit"):
+        for T, pole in zip((0.04, 0.3, 0.9), sway, strict=True):
+            b = gain(T, discretization)
+            quadratic = np.roots([1.0, -(2 - T * (a1 + b) - T**2 * a1 * b / 2),
+                                  1 - T * (a1 + b) + T**2 * a1 * b / 2])
+            loop = sampled_loop(plant, smc, T, discretization=discretization)
+            np.testing.assert_allclose(np.sort_complex(loop.poles),
+                                       np.sort_complex(np.append(quadratic, pole)), atol=1e-9)
+
+        def excess(T, discretization=discretization):
+            return sampled_loop(plant, smc, T, discretization=discretization).spectral_radius - 1
+
+        def jury(T, discretization=discretization):
+            return T * (a1 + gain(T, discretization)) - 2.0
+
+        span = (0.02, 0.1) if discretization == "explicit" else (0.5, 1.5)
+        assert brentq(excess, *span, xtol=1e-9) == pytest.approx(brentq(jury, *span), abs=1e-7)
+    assert brentq(lambda T: jury(T, "explicit"), 0.01, 0.1) == pytest.approx(2 / 41)
+    # The paper's plant, damped: at 0.1 s the explicit loop is unstable, the implicit
+    # one stable.
+    assert sampled_loop(steering_plant(), smc_controller(), 0.1).spectral_radius > 1
+    assert sampled_loop(steering_plant(), smc_controller(), 0.1,
+                        discretization="implicit").spectral_radius < 1
+
+
+def test_the_implicit_bound_closed_form():
+    # S_{k+1} = S_k - g S_{k-n}, g = beta T / (eps + T beta) < 1: no limit for
+    # n = 0, 1 (g_0 = 2, g_1 = 1); T* = g_n eps / ((1 - g_n) beta) for n >= 2.
+    for n in (0, 1):
+        assert chatter_bound(BETA, EPS, n, discretization="implicit") == np.inf
+    for n in (2, 3):
+        g = 2 * np.sin(np.pi / (2 * (2 * n + 1)))
+        T = chatter_bound(BETA, EPS, n, discretization="implicit")
+        assert T == pytest.approx(g * EPS / ((1 - g) * BETA))
+        assert BETA * T / (EPS + T * BETA) == pytest.approx(g)
+        # a vanishing actuator lag gives the same period
+        assert chatter_bound(BETA, EPS, n, time_constant=1e-7,
+                             discretization="implicit") == pytest.approx(T, rel=1e-5)
+    np.testing.assert_array_equal(
+        chatter_bound(BETA, np.array([0.5, 1.0]), discretization="implicit"), [np.inf] * 2)
+
+
+def test_the_fast_radii_are_sampled_loops():
+    # chatter_map's radii (one linearisation of the plant per parameter set, joined by
+    # the signal rule's selection matrices) are sampled_loop's spectral radii.
+    from auv_control.analysis.sampled import LoopRadii
+
+    sets = [None, {"I_z": 0.8 * PAPER.I_z, "N_r": 1.2 * PAPER.N_r}, {"eps": 0.3}]
+    for discretization in ("explicit", "implicit"):
+        radii = LoopRadii(steering_plant(), ismc_controller(), param_sets=sets,
+                          discretization=discretization)
+        for i, params in enumerate(sets):
+            for T, n in ((0.05, 0), (0.3, 1), (0.1, 2)):
+                loop = sampled_loop(steering_plant(), ismc_controller(), T, delay=n,
+                                    params=params, discretization=discretization)
+                assert radii(i, T, n) == pytest.approx(loop.spectral_radius, abs=1e-10)
+
+
+def test_a_box_records_each_corner_and_its_spread():
+    cmap = ac.chatter_map([0.05, 0.08], [EPS], duration=4.0, box=0.2,
+                          coefficients=("N_r",))
+    np.testing.assert_array_equal(cmap.corner_factors, [[0.8], [1.2]])
+    assert cmap.coefficients == ("N_r",) and cmap.box == 0.2
+    assert cmap.box_amplitude.shape == cmap.box_bias.shape == (2, 1, 2, 1)
+    assert cmap.box_linear_boundary.shape == (2, 1, 1)
+    for c, factor in enumerate((0.8, 1.2)):
+        params = {"eps": EPS, "N_r": factor * PAPER.N_r}
+        loop = sampled_loop(steering_plant(), smc_controller(), 0.08, params=params)
+        assert cmap.box_spectral_radius[c, 0, 1, 0] == pytest.approx(loop.spectral_radius)
+        limit = brentq(lambda T, p=params: sampled_loop(
+            steering_plant(), smc_controller(), T, params=p).spectral_radius - 1, 0.05, 0.08)
+        assert cmap.box_linear_boundary[c, 0, 0] == pytest.approx(limit, abs=1e-4)
+    for name in ("amplitude", "bias", "spectral_radius"):
+        low, high = getattr(cmap, f"{name}_range")
+        nominal = getattr(cmap, name)
+        assert np.all(low <= nominal) and np.all(nominal <= high)
+    low, high = cmap.linear_boundary_range
+    assert low[0, 0] <= cmap.linear_boundary[0, 0] <= high[0, 0]
+
+
+def test_the_default_box_scales_the_yaw_coefficients_the_plant_has():
+    cmap = ac.chatter_map([0.02], [EPS], duration=4.0, box=0.1)
+    assert cmap.coefficients == ("I_z", "N_rdot", "N_v", "N_r")
+    assert cmap.corner_factors.shape == (16, 4)
+
+
+def test_a_run_that_diverges_is_marked_and_the_others_of_its_batch_are_kept():
+    # 0.3 s with one sample of delay: eps = 0.5 diverges (the bilinear yaw moment
+    # blows up), eps = 2 settles; they run as one batch, which stops at the first.
+    cmap = ac.chatter_map([0.3], [0.5, 2.0], delays=(1,), duration=10.0)
+    assert cmap.diverged[0, 0].tolist() == [True, False]
+    assert cmap.amplitude[0, 0, 0] == np.inf and np.isnan(cmap.bias[0, 0, 0])
+    assert cmap.chattering[0, 0].tolist() == [True, False]
+    assert np.isfinite(cmap.amplitude[0, 0, 1]) and np.isfinite(cmap.bias[0, 0, 1])
+
+
+@pytest.mark.parametrize("analysis", ["sampled_loop", "chatter_map", "chatter_bound"])
+def test_a_bad_discretization_is_refused(analysis):
+    call = {
+        "sampled_loop": lambda d: sampled_loop(steering_plant(), smc_controller(), 0.1,
+                                               discretization=d),
+        "chatter_map": lambda d: ac.chatter_map([0.1], [EPS], discretization=d),
+        "chatter_bound": lambda d: chatter_bound(BETA, EPS, discretization=d),
+    }[analysis]
+    with pytest.raises(ValueError, match="discretization"):
+        call("backward")
+
+
+def test_implicit_needs_a_controller_with_an_implicit_map():
+    smooth = smc_controller(boundary="tanh")  # no implicit map: tanh is not solved
+    with pytest.raises(ValueError, match="has no implicit discretisation"):
+        sampled_loop(steering_plant(), smooth, 0.1, discretization="implicit")
+    with pytest.raises(ValueError, match="has no implicit discretisation"):
+        ac.chatter_map([0.1], [EPS], controller=smooth, discretization="implicit")
+
+
+@pytest.mark.parametrize(("kwargs", "error", "match"), [
+    ({"box": 1.0}, ValueError, r"box must be in \[0, 1\)"),
+    ({"box": -0.1}, ValueError, "box"),
+    ({"coefficients": ("N_r",)}, ValueError, "give box > 0"),
+    ({"box": 0.1, "coefficients": ("N_q",)}, ValueError, "N_q"),
+    ({"box": 0.1, "coefficients": ("N_r", "N_r")}, ValueError, "distinct"),
+    ({"box": 0.1, "coefficients": ()}, ValueError, "at least one"),
+    ({"box": 0.1, "coefficients": "N_r"}, TypeError, "sequence of names"),
+])
+def test_the_box_arguments_are_checked(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        ac.chatter_map([0.1], [EPS], **kwargs)
+
+
+def test_the_comparison_figure_draws_a_pair_of_panels_per_delay_and_checks_its_rows():
+    import dataclasses
+
+    explicit = ac.chatter_map([0.05, 0.1], [EPS], delays=(0, 1), duration=4.0)
+    implicit = ac.chatter_map([0.05, 0.1], [EPS], delays=(0, 1), duration=4.0,
+                              discretization="implicit")
+    fig = ac.plot_chatter_comparison({"paper preset": [explicit, implicit]})
+    assert len(fig.axes) == 4  # swing and bias, two delays
+    assert fig.axes[0].get_yscale() == "log"
+    assert fig.axes[0].get_ylabel() == "swing of tau,\nlast 2 s [N·m]"
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert {"explicit", "implicit", "threshold", "explicit: linear loop |z| = 1"} <= set(labels)
+    with pytest.raises(TypeError, match="mapping"):
+        ac.plot_chatter_comparison([explicit])
+    with pytest.raises(TypeError, match="ChatterMaps"):
+        ac.plot_chatter_comparison({"x": [explicit, 3]})
+    late = dataclasses.replace(implicit, delays=(1, 2))
+    with pytest.raises(ValueError, match="share delays"):
+        ac.plot_chatter_comparison({"x": [explicit, late]})
+    with pytest.raises(ValueError, match="eps_index = 1"):
+        ac.plot_chatter_comparison({"x": [explicit]}, eps_index=1)
+
+
+def test_the_implicit_layer_keeps_the_continuous_offset_plus_t_delta():
+    # On the forward-Euler map of the plant (the controller's nominal model) with a
+    # constant disturbance, S_{k+1} = S_k eps / (eps + T beta) + T delta inside the
+    # layer: S settles at (eps + T beta) delta / beta = eps delta / beta + T delta.
+    d, plant = 20.0, steering_plant()
+    delta = d / M
+    for T in (0.05, 0.2):
+        ctrl = sampled_controller(smc_controller(), T, discretization="implicit")
+        x = np.array([0.0, 0.0, 0.05])
+        for k in range(150):
+            tau, s, _ = ctrl.output(k * T, [], [0.0, *x])
+            x = x + T * np.asarray(plant.dynamics(k * T, x, [tau, d]), dtype=float)
+        assert float(s) == pytest.approx((EPS + T * BETA) * delta / BETA, rel=1e-9)
+
+
+def test_the_explicit_cycle_is_biased_without_the_bilinear_yaw_moment():
+    # X_udot = Y_vdot removes (Y_vdot - X_udot) v r from plant and model: the explicit
+    # cycle at 0.1 s still holds the heading off its reference.
+    model = PAPER.replace(X_udot=PAPER.Y_vdot)
+    cmap = ac.chatter_map([0.1], [EPS], duration=8.0, plant=steering_plant(model),
+                          controller=smc_controller(model))
+    assert cmap.chattering[0, 0, 0] and cmap.bias[0, 0, 0] < -0.1

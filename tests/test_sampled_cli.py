@@ -1,6 +1,7 @@
 """``auv-control sampled``: files written, numbers printed, flags checked."""
 
 import csv
+import re
 
 import pytest
 
@@ -27,3 +28,29 @@ def test_sampled_command_rejects_bad_flags(flag, value, capsys):
         main(["sampled", flag, value])
     assert info.value.code == 2
     assert flag in capsys.readouterr().err
+
+
+def test_sampled_command_runs_the_implicit_law(tmp_path, capsys):
+    # 200 ms, four times the explicit bound: the implicit law settles, its linear loop
+    # is stable, and its bound (beta T / (eps + T beta) < 1) is no limit.
+    out = tmp_path / "run"
+    assert main(["sampled", "--period", "0.2", "--discretization", "implicit",
+                 "--duration", "6", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "delay 0, implicit" in text
+    assert "(chatter-free)" in text and "(stable)" in text
+    assert re.search(r"bound on beta T / \(eps \+ T beta\)\)\s+inf\s+s\n", text)
+
+
+def test_the_commands_discretizations_are_the_libraries():
+    from auv_control.cli.sampled import DISCRETIZATIONS
+    from auv_control.simulation.sampled import DISCRETIZATIONS as LIBRARY
+
+    assert DISCRETIZATIONS == LIBRARY
+
+
+def test_sampled_command_rejects_an_unknown_discretization(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["sampled", "--discretization", "backward"])
+    assert info.value.code == 2
+    assert "--discretization" in capsys.readouterr().err

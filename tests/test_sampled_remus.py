@@ -104,3 +104,35 @@ def test_an_actuator_that_does_not_fit_is_refused():
         sampled_loop(steering_plant(), smc_controller(), 0.1, actuator=fin)
     with pytest.raises(TypeError, match="actuator must be a python-control IO system"):
         chatter_map([0.1], [0.5], actuator=3.0, threshold=1.0)
+
+
+def test_the_fast_radii_with_the_fin_are_sampled_loops_explicit_and_implicit():
+    from auv_control.analysis.sampled import LoopRadii
+
+    plant, fin, smc, _ = _remus()
+    sets = [None, {"N_uv": 1.1 * plant.params["N_uv"], "N_uudr": 0.9 * plant.params["N_uudr"]}]
+    for discretization in ("explicit", "implicit"):
+        radii = LoopRadii(plant, smc, param_sets=sets, actuator=fin,
+                          discretization=discretization)
+        for i, params in enumerate(sets):
+            for T, n in ((0.3, 0), (1.0, 0), (0.2, 1)):
+                loop = sampled_loop(plant, smc, T, delay=n, params=params, actuator=fin,
+                                    discretization=discretization)
+                assert radii(i, T, n) == pytest.approx(loop.spectral_radius, abs=1e-10)
+    # Implicit, the linear loop holds to a longer period without delay (past 1 s here,
+    # against 0.61 s explicit); the plant between samples still ends it.
+    def limit(discretization, hi):
+        return brentq(lambda T: sampled_loop(plant, smc, T, actuator=fin,
+                                             discretization=discretization).spectral_radius
+                      - 1.0, 0.3, hi, xtol=1e-4)
+
+    assert limit("explicit", 1.0) < 0.7 < 1.0 < limit("implicit", 2.0)
+
+
+def test_the_default_box_of_the_remus_plant_is_its_yaw_coefficients_and_the_fin():
+    plant, fin, smc, gains = _remus()
+    cmap = chatter_map([0.5], [gains.eps], plant=plant, controller=smc, actuator=fin,
+                       psi0=0.1, duration=4.0, threshold=np.radians(0.5), box=0.1,
+                       discretization="implicit")
+    assert cmap.coefficients == ("I_z", "N_rdot", "N_uv", "N_rr", "N_uudr")
+    assert cmap.box_amplitude.shape == (32, 1, 1, 1) and cmap.signal == "delta_c"

@@ -9,8 +9,9 @@ the plant as the exact ZOH discretisation of its linearisation,
 
 and the controller as :func:`sampled_controller` runs it (its linearisation
 is that of the discrete map: forward Euler on its states, a shift register
-for the delay). :func:`sampled_loop` joins the two (names kept) and gives the
-poles and margins of the discrete loop.
+for the delay; with ``discretization='implicit'`` the implicit map of the
+sliding-mode laws). :func:`sampled_loop` joins the two (names kept) and gives
+the poles and margins of the discrete loop.
 
 :mod:`.chatter` measures and bounds the chatter of the sampled loop.
 """
@@ -19,11 +20,17 @@ import dataclasses
 
 import control as ct
 import numpy as np
+from scipy.linalg import expm
 from scipy.optimize import brentq
 
 from ..blocks.loop import closed_loop, loop_structure
 from ..simulation.response import _check_params
-from ..simulation.sampled import _check_delay, _check_period, sampled_controller
+from ..simulation.sampled import (
+    _check_delay,
+    _check_period,
+    check_discretization,
+    sampled_controller,
+)
 from .loops import _break_point, _open_loop
 from .operating import operating_point
 
@@ -179,7 +186,7 @@ def check_continuous(period, **systems):
 
 
 def sampled_loop(plant, controller, period, *, delay=0, psi_d=0.0, params=None,
-                 actuator=None):
+                 actuator=None, discretization="explicit"):
     r"""Linearise the sampled heading loop at rest: ZOH plant, sampled controller, margins.
 
     The continuous loop's operating point at `psi_d` (:func:`operating_point`)
@@ -187,7 +194,7 @@ def sampled_loop(plant, controller, period, *, delay=0, psi_d=0.0, params=None,
     actuator's lag is then inside the held part) is linearised there and
     discretised exactly under ZOH (``control.sample_system(..., method='zoh')``),
     the controller of :func:`sampled_controller` is linearised as the discrete
-    map it is, and the two are joined by name.
+    map it is (with `discretization`), and the two are joined by name.
 
     Parameters
     ----------
@@ -207,6 +214,12 @@ def sampled_loop(plant, controller, period, *, delay=0, psi_d=0.0, params=None,
         An actuator between controller and plant, as for :func:`closed_loop`
         (such as :func:`rudder_actuator` for :func:`remus_steering_plant`);
         default None (the controller drives the plant directly).
+    discretization : {'explicit', 'implicit'}, optional
+        How the controller is discretised, as for :func:`sampled_controller`:
+        ``'explicit'`` (default; forward Euler, the switching value at the
+        measured sliding variable) or ``'implicit'`` (at the one predicted
+        for the next sample: for the boundary-layer SMC and ISMC the law with
+        ``eps + T beta`` in place of ``eps``).
 
     Returns
     -------
@@ -220,10 +233,11 @@ def sampled_loop(plant, controller, period, *, delay=0, psi_d=0.0, params=None,
     TypeError
         If an argument has the wrong type.
     ValueError
-        If `period` or `delay` is invalid, a system is discrete already
-        (the message says what to give instead), or a signal is missing (an
-        actuator whose input is not the controller's output, or whose
-        output is not a plant input, included).
+        If `period`, `delay` or `discretization` is invalid (or
+        ``'implicit'`` for a controller without an implicit map), a system is
+        discrete already (the message says what to give instead), or a
+        signal is missing (an actuator whose input is not the controller's
+        output, or whose output is not a plant input, included).
     OperatingPointError
         If the continuous loop has no operating point there.
 
@@ -253,32 +267,24 @@ def sampled_loop(plant, controller, period, *, delay=0, psi_d=0.0, params=None,
     ...                      actuator=rudder_actuator())
     >>> remus.closed_loop.state_labels, remus.stable
     (['remus_v', 'remus_r', 'remus_psi', 'remus_rudder_delta'], True)
+
+    Implicit, the paper's SMC at 0.1 s, twice the explicit bound ``2 eps /
+    beta``: the explicit loop is unstable at rest (it chatters), the
+    implicit one is not:
+
+    >>> explicit = sampled_loop(steering_plant(), smc_controller(), 0.1)
+    >>> implicit = sampled_loop(steering_plant(), smc_controller(), 0.1,
+    ...                         discretization="implicit")
+    >>> round(explicit.spectral_radius, 3), round(implicit.spectral_radius, 3)
+    (1.767, 0.901)
     """
     period = _check_period(period)
     delay = _check_delay(delay)
+    check_discretization(discretization)
     check_continuous(period, plant=plant, controller=controller, actuator=actuator)
-    loop = closed_loop(plant, controller, actuator=actuator)
-    structure = loop_structure(plant, controller, actuator)
-    op = operating_point(loop, psi_d, 0.0, params=params)
-    run_params = _check_params(loop, params)
-    given = dict(zip(loop.input_labels, op.inputs, strict=True))
-    outputs = dict(zip(loop.output_labels, op.outputs, strict=True))
-    side = _plant_side(plant, actuator, structure)
-    held_input = side.input_labels[0] if actuator is not None else structure.command
-    source = structure.command_source.split(".", 1)[1]
-    xp, xc = op.states[:side.nstates], op.states[side.nstates:]
-    up = [outputs[source] if u == held_input else given.get(u, 0.0) for u in side.input_labels]
-    lin = ct.linearize(side, xp, up, params=run_params, copy_names=True, name=plant.name)
-    if actuator is not None:  # the plant's states keep their names, as without an actuator
-        lin.set_states(list(plant.state_labels)
-                       + [f"{actuator.name}_{x}" for x in actuator.state_labels])
-    dplant = ct.sample_system(lin, period, method="zoh", name=plant.name)
-
-    sampled = sampled_controller(controller, period, delay=delay)
-    uc = [outputs[u] if u in outputs else given.get(u, 0.0) for u in controller.input_labels]
-    held = [outputs[y] for y in controller.output_labels] * delay
-    dctrl = ct.linearize(sampled, np.concatenate([xc, held]), uc, params=run_params,
-                         copy_names=True, name=controller.name)
+    rest = _at_rest(plant, controller, actuator, psi_d, params)
+    dplant = ct.sample_system(rest.plant, period, method="zoh", name=plant.name)
+    dctrl = _controller_map(controller, rest, period, delay, discretization)
 
     # Joined and broken by the signal rule of closed_loop and loop_transfer.
     structure = loop_structure(dplant, dctrl)
@@ -301,3 +307,120 @@ def sampled_loop(plant, controller, period, *, delay=0, psi_d=0.0, params=None,
         phase_margin=float(pm), gain_crossover=float(wgc), delay_margin=float(delay_margin),
         period=period, delay=delay,
     )
+
+
+@dataclasses.dataclass(frozen=True)
+class _Rest:
+    """The loop at its operating point: the continuous held part linearised there
+    (``plant``, names kept), and the controller's states, inputs, outputs and the
+    parameters there."""
+
+    plant: ct.StateSpace
+    states: np.ndarray
+    inputs: list
+    outputs: list
+    params: dict
+
+
+def _at_rest(plant, controller, actuator, psi_d, params):
+    """Linearise the held part (plant, or actuator and plant) at the loop's operating point."""
+    loop = closed_loop(plant, controller, actuator=actuator)
+    structure = loop_structure(plant, controller, actuator)
+    op = operating_point(loop, psi_d, 0.0, params=params)
+    run_params = _check_params(loop, params)
+    given = dict(zip(loop.input_labels, op.inputs, strict=True))
+    outputs = dict(zip(loop.output_labels, op.outputs, strict=True))
+    side = _plant_side(plant, actuator, structure)
+    held_input = side.input_labels[0] if actuator is not None else structure.command
+    source = structure.command_source.split(".", 1)[1]
+    xp, xc = op.states[:side.nstates], op.states[side.nstates:]
+    up = [outputs[source] if u == held_input else given.get(u, 0.0) for u in side.input_labels]
+    lin = ct.linearize(side, xp, up, params=run_params, copy_names=True, name=plant.name)
+    if actuator is not None:  # the plant's states keep their names, as without an actuator
+        lin.set_states(list(plant.state_labels)
+                       + [f"{actuator.name}_{x}" for x in actuator.state_labels])
+    uc = [outputs[u] if u in outputs else given.get(u, 0.0) for u in controller.input_labels]
+    return _Rest(lin, np.asarray(xc, dtype=float), uc,
+                 [outputs[y] for y in controller.output_labels], run_params)
+
+
+def _controller_map(controller, rest, period, delay, discretization):
+    """The sampled controller linearised at `rest` as the discrete map it runs."""
+    sampled = sampled_controller(controller, period, delay=delay,
+                                 discretization=discretization)
+    return ct.linearize(sampled, np.concatenate([rest.states, rest.outputs * delay]),
+                        rest.inputs, params=rest.params, copy_names=True,
+                        name=controller.name)
+
+
+def _zoh(A, B, period):
+    """The exact ZOH discretisation ``(e^{AT}, int_0^T e^{As} ds B)``, as
+    ``control.sample_system(..., method='zoh')`` computes it."""
+    n, m = B.shape
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = A, B
+    E = expm(block * period)
+    return E[:n, :n], E[:n, n:]
+
+
+class LoopRadii:
+    """Spectral radii of the linearised sampled loop at rest, over parameter sets (private).
+
+    ``radii(i, period, delay)`` equals ``sampled_loop(plant, controller, period,
+    delay=delay, params=param_sets[i], actuator=actuator,
+    discretization=discretization).spectral_radius`` (``test_sampled.py``
+    checks it), without the margins and the named interconnection: the held
+    part is linearised once per parameter set, the sampled controller once
+    per period, delay and set of its own parameters, and the two are joined by
+    the selection matrices of the signal rule (:func:`loop_structure` on the
+    first pair), so that a box's corners over a grid of periods cost little.
+    Used by :func:`chatter_map`.
+    """
+
+    def __init__(self, plant, controller, *, param_sets=(None,), actuator=None,
+                 discretization="explicit"):
+        check_discretization(discretization)
+        self.controller, self.discretization = controller, discretization
+        self.rests = [_at_rest(plant, controller, actuator, 0.0, p) for p in param_sets]
+        self._maps, self._selections = {}, None
+
+    def _ctrl(self, rest, period, delay):
+        own = tuple(float(np.asarray(rest.params.get(k, v))) for k, v in
+                    self.controller.params.items())
+        key = (period, delay, own, rest.states.tobytes(), tuple(rest.inputs))
+        if key not in self._maps:
+            self._maps[key] = _controller_map(self.controller, rest, period, delay,
+                                              self.discretization)
+        return self._maps[key]
+
+    def _select(self, dplant, dctrl):
+        """``(Sp, Sc)``: plant input ``i`` <- controller output ``j``, and back."""
+        structure = loop_structure(dplant, dctrl)
+        Sp = np.zeros((dplant.ninputs, dctrl.noutputs))
+        Sc = np.zeros((dctrl.ninputs, dplant.noutputs))
+        for dest, src in structure.connections:
+            (d_sys, d_sig), (s_sys, s_sig) = dest.split(".", 1), src.split(".", 1)
+            if d_sys == dplant.name and s_sys == dctrl.name:
+                Sp[dplant.input_labels.index(d_sig), dctrl.output_labels.index(s_sig)] = 1.0
+            elif d_sys == dctrl.name and s_sys == dplant.name:
+                Sc[dctrl.input_labels.index(d_sig), dplant.output_labels.index(s_sig)] = 1.0
+        return Sp, Sc
+
+    def __call__(self, index, period, delay):
+        rest = self.rests[index]
+        dctrl = self._ctrl(rest, period, delay)
+        if self._selections is None:
+            named = ct.sample_system(rest.plant, period, method="zoh", name=rest.plant.name)
+            self._selections = self._select(named, dctrl)
+        Sp, Sc = self._selections
+        Ap, Bp = _zoh(np.asarray(rest.plant.A), np.asarray(rest.plant.B), period)
+        Cp, Dp = np.asarray(rest.plant.C), np.asarray(rest.plant.D)
+        nx, nu, ny = dctrl.nstates, dctrl.ninputs, dctrl.noutputs  # (0, n) blocks kept 2-D
+        Ac, Bc, Cc, Dc = (np.asarray(M, dtype=float).reshape(shape) for M, shape in (
+            (dctrl.A, (nx, nx)), (dctrl.B, (nx, nu)), (dctrl.C, (ny, nx)), (dctrl.D, (ny, nu))))
+        # y_p = Cp x_p + Dp Sp y_c, y_c = Cc x_c + Dc Sc y_p (the other inputs at 0)
+        K = np.eye(Cp.shape[0]) - Dp @ Sp @ Dc @ Sc
+        Yp, Yc = np.linalg.solve(K, Cp), np.linalg.solve(K, Dp @ Sp @ Cc)
+        A = np.block([[Ap + Bp @ Sp @ Dc @ Sc @ Yp, Bp @ Sp @ (Cc + Dc @ Sc @ Yc)],
+                      [Bc @ Sc @ Yp, Ac + Bc @ Sc @ Yc]])
+        return float(np.max(np.abs(np.linalg.eigvals(A)), initial=0.0))

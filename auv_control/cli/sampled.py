@@ -13,6 +13,10 @@ __all__: list[str] = []
 #: Final window [s] over which the chatter (peak-to-peak moment) is measured.
 WINDOW = 2.0
 
+#: The controller's discretisations (simulation.sampled.DISCRETIZATIONS, written out
+#: so that ``--help`` imports no python-control; a test checks that they agree).
+DISCRETIZATIONS = ("explicit", "implicit")
+
 
 def delay_samples(text):
     """argparse type: a whole number of samples >= 0."""
@@ -29,7 +33,9 @@ def register(subparsers):
         help="run the controller sampled (ZOH, computation delay): response and chatter",
         description="Simulate the paper's heading loop (psi(0) = 1 rad, psi_d = 0) with the "
         "controller run at a sampling period, its command held between samples and "
-        "optionally some samples late; write the heading and held moment (response."
+        "optionally some samples late, discretised explicitly (forward Euler) or "
+        "implicitly (the switching value at the predicted sliding variable); write the "
+        "heading and held moment (response."
         "FORMAT) and the moment at the samples (samples.csv); print the chatter "
         f"(peak-to-peak moment over the last {WINDOW:g} s), the sufficient bound on the "
         "period and the spectral radius and margins of the linearised sampled loop.",
@@ -40,6 +46,8 @@ def register(subparsers):
                         help="computation delay [samples] (default: 0)")
     parser.add_argument("--controller", choices=SLIDING_MODE_CONTROLLERS, default="smc",
                         help="sliding-mode controller, paper gains (default: smc)")
+    parser.add_argument("--discretization", choices=DISCRETIZATIONS, default="explicit",
+                        help="how the controller is sampled (default: explicit)")
     parser.add_argument("--duration", metavar="S", type=positive, default=10.0,
                         help=f"simulated time [s], >= {2 * WINDOW:g} (default: 10)")
     add_output_arguments(parser, "auv_control_sampled")
@@ -68,14 +76,18 @@ def run(args):
     controller = CONTROLLERS[args.controller]()
     plant = steering_plant()
     times = np.linspace(0.0, args.duration, int(round(args.duration / 0.01)) + 1)
+    implicit = args.discretization == "implicit"
     resp = simulate_sampled(plant, controller, times, period=args.period, delay=args.delay,
-                            x0={"psi": 1.0})
+                            x0={"psi": 1.0}, discretization=args.discretization)
     amplitude = chatter_amplitude(resp, WINDOW)
     gains = controller.params
-    bound = chatter_bound(gains["beta"], gains["eps"], args.delay)
-    linear = sampled_loop(plant, controller, args.period, delay=args.delay)
+    bound = chatter_bound(gains["beta"], gains["eps"], args.delay,
+                          discretization=args.discretization)
+    linear = sampled_loop(plant, controller, args.period, delay=args.delay,
+                          discretization=args.discretization)
 
-    label = f"{args.controller.upper()}, T = {1e3 * args.period:g} ms, delay {args.delay}"
+    label = (f"{args.controller.upper()}, T = {1e3 * args.period:g} ms, delay {args.delay}"
+             + (", implicit" if implicit else ""))
     fig = plot_sampled_responses([resp], [label])
     out.save_figure(f"response.{args.format}", fig, dpi=120)
     plt.close(fig)
@@ -93,7 +105,8 @@ def run(args):
     verdict = "chatters" if amplitude > chatter_threshold(gains["beta"]) else "chatter-free"
     rows = [
         (f"chatter: peak-to-peak tau, last {WINDOW:g} s ({verdict})", amplitude, "N·m"),
-        ("sufficient chatter-free period (bound on beta T / eps)", bound, "s"),
+        ("sufficient chatter-free period (bound on beta T / "
+         f"{'(eps + T beta)' if implicit else 'eps'})", bound, "s"),
         ("spectral radius of the linearised sampled loop "
          f"({'stable' if linear.stable else 'unstable'})", linear.spectral_radius, ""),
         ("phase margin of the sampled loop", linear.phase_margin, "deg"),

@@ -1,11 +1,12 @@
-"""Figures of the sampled loop: the chatter map and held-command time responses."""
+"""Figures of the sampled loop: the chatter map, chatter against the period (explicit
+and implicit side by side) and held-command time responses."""
 
 import control as ct
 import numpy as np
 
 from .style import COLOURS, STYLE
 
-__all__ = ["plot_chatter_map", "plot_sampled_responses"]
+__all__ = ["plot_chatter_map", "plot_chatter_comparison", "plot_sampled_responses"]
 
 
 def plot_chatter_map(cmap):
@@ -74,9 +75,153 @@ def plot_chatter_map(cmap):
         unit = "N·m" if cmap.signal == "tau" else "rad" if cmap.signal == "delta_c" else "-"
         fig.colorbar(mesh, ax=axes[0].tolist(),
                      label=f"peak-to-peak {cmap.signal}, last {cmap.window:g} s [{unit}]")
-        fig.suptitle(f"Chatter of the sampled SMC (β = {cmap.beta:.4g} rad/s², "
-                     f"ψ(0) = {cmap.psi0:.3g} rad, {cmap.duration:g} s runs)")
+        fig.suptitle(f"Chatter of the sampled SMC, {cmap.discretization} (β = "
+                     f"{cmap.beta:.4g} rad/s², ψ(0) = {cmap.psi0:.3g} rad, "
+                     f"{cmap.duration:g} s runs)")
     return fig
+
+
+#: How a command is shown: (factor from its unit, the unit shown).
+_SHOWN = {"tau": (1.0, "N·m"), "delta_c": (180.0 / np.pi, "deg")}
+
+
+def _check_rows(rows):
+    """``[(title, [ChatterMap, ...]), ...]`` from the mapping, each row's maps checked."""
+    from ..analysis.chatter import ChatterMap
+
+    if not hasattr(rows, "items") or not rows:
+        raise TypeError("rows must be a non-empty mapping of a title to a sequence of "
+                        f"ChatterMaps, got {type(rows).__name__}")
+    checked = []
+    for title, maps in rows.items():
+        maps = [maps] if isinstance(maps, ChatterMap) else list(maps)
+        if not maps or not all(isinstance(m, ChatterMap) for m in maps):
+            raise TypeError(f"rows[{title!r}] must be ChatterMaps (chatter_map()), got "
+                            f"{[type(m).__name__ for m in maps]}")
+        first = maps[0]
+        for m in maps[1:]:
+            if m.delays != first.delays or m.signal != first.signal:
+                raise ValueError(
+                    f"the maps of rows[{title!r}] must share delays and command: "
+                    f"{first.delays}, {first.signal!r} against {m.delays}, {m.signal!r}")
+        checked.append((str(title), maps))
+    return checked
+
+
+def plot_chatter_comparison(rows, eps_index=0):
+    """Plot chatter against the sampling period: several maps (explicit, implicit) side by side.
+
+    One pair of panels per row (a plant) and delay: above, the swing of the
+    command over the final window against the period, one line per map
+    (its discretisation), with the spread over the box's corners shaded,
+    the threshold (dashed) and the period where the linearised loop's
+    spectral radius reaches 1 (dotted); below, the heading bias of the same
+    runs (the mean heading error over the final window), so that a limit
+    cycle's offset is read beside its swing.
+
+    Parameters
+    ----------
+    rows : mapping of str to sequence of ChatterMap
+        Title of each row (e.g. ``'paper preset'``) and the maps drawn in it
+        (:func:`chatter_map`, e.g. ``discretization='explicit'`` and
+        ``'implicit'``), which share their delays and command.
+    eps_index : int, optional
+        Which boundary layer of each map to draw (default 0, the first).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two rows of axes per row of `rows` (swing on a log scale in N·m for
+        ``'tau'``, deg for the rudder command ``'delta_c'``, down to 1e-4
+        times the threshold, smaller swings drawn on the bottom edge; heading
+        bias [deg]), one column per delay, sharing the sampling period [s],
+        and one legend below. A period at which a run diverged is marked at
+        the top of its panel (a triangle).
+
+    Raises
+    ------
+    TypeError
+        If `rows` is not a mapping of ChatterMaps.
+    ValueError
+        If the maps of a row differ in delays or command, or `eps_index` is
+        out of range for one of them.
+
+    Examples
+    --------
+    >>> from auv_control import chatter_map, plot_chatter_comparison
+    >>> maps = [chatter_map([0.05, 0.1], [0.5], duration=6.0, discretization=d)
+    ...         for d in ("explicit", "implicit")]
+    >>> fig = plot_chatter_comparison({"paper preset": maps})
+    >>> fig.axes[1].get_xlabel(), fig.axes[1].get_ylabel()
+    ('sampling period T [s]', 'heading bias\\n[deg]')
+    """
+    import matplotlib.pyplot as plt
+
+    rows = _check_rows(rows)
+    for title, maps in rows:
+        for m in maps:
+            if not 0 <= eps_index < m.eps_values.size:
+                raise ValueError(f"eps_index = {eps_index} is out of range for a map of "
+                                 f"rows[{title!r}] with {m.eps_values.size} boundary layers")
+    columns = max(len(maps[0].delays) for _, maps in rows)
+    colours = {"explicit": COLOURS[1], "implicit": COLOURS[0]}
+    with plt.rc_context(STYLE):
+        fig = plt.figure(figsize=(5.6 * columns, 4.4 * len(rows) + 0.9), layout="constrained")
+        grid = fig.add_gridspec(2 * len(rows), columns, height_ratios=[2.2, 1.0] * len(rows))
+        handles = {}
+        for r, (title, maps) in enumerate(rows):
+            factor, unit = _SHOWN.get(maps[0].signal, (1.0, "-"))
+            for c, n in enumerate(maps[0].delays):
+                ax = fig.add_subplot(grid[2 * r, c])
+                ax_b = fig.add_subplot(grid[2 * r + 1, c], sharex=ax)
+                _comparison_panels(ax, ax_b, maps, c, eps_index, factor, colours)
+                boxes = sorted({(m.box, m.coefficients) for m in maps if m.box})
+                spread = "; ".join(f"±{100 * b:g} % box of {', '.join(names)}"
+                                   for b, names in boxes)
+                ax.set_title(f"{title}: {n} sample{'s' if n != 1 else ''} of delay"
+                             + (f"\n{spread}" if spread else ""))
+                ax.set_ylabel(f"swing of {maps[0].signal},\nlast {maps[0].window:g} s "
+                              f"[{unit}]")
+                ax_b.set_ylabel("heading bias\n[deg]")
+                ax_b.set_xlabel("sampling period T [s]")
+                ax.tick_params(labelbottom=False)
+                for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+                    handles.setdefault(label, handle)
+        fig.legend(handles.values(), handles.keys(), loc="outside lower center",
+                   ncols=min(len(handles), 3), framealpha=0.9)
+        fig.suptitle("The sampled loop, explicit against implicit: the command's swing and "
+                     "the heading bias\n(lines: the nominal plant; bands: over the box's "
+                     "corners)")
+    return fig
+
+
+def _comparison_panels(ax, ax_b, maps, i, k, factor, colours):
+    """One delay's swing and bias panels of :func:`plot_chatter_comparison`."""
+    swings = np.concatenate([factor * m.amplitude_range[:, i, :, k].ravel() for m in maps])
+    finite = swings[np.isfinite(swings)]
+    threshold = factor * maps[0].threshold
+    top = 3.0 * max(float(finite.max(initial=threshold)), threshold)
+    floor = 1e-4 * threshold  # what is smaller is drawn on the bottom edge
+    for j, m in enumerate(maps):
+        colour = colours.get(m.discretization, COLOURS[(j + 2) % len(COLOURS)])
+        T = m.periods
+        low, high = (np.clip(factor * v, floor, top) for v in m.amplitude_range[:, i, :, k])
+        nominal = np.clip(factor * m.amplitude[i, :, k], floor, top)
+        ax.fill_between(T, low, high, color=colour, alpha=0.2, lw=0)
+        ax.plot(T, nominal, "o-", color=colour, ms=4, label=m.discretization)
+        gone = ~np.isfinite(m.amplitude_range[1, i, :, k])
+        ax.plot(T[gone], np.full(gone.sum(), top * 0.5**j), "^", color=colour, ms=8, mec="k",
+                mew=0.6, label=f"{m.discretization}: a run diverged" if gone.any() else None)
+        if np.isfinite(m.linear_boundary[i, k]):
+            ax.axvline(m.linear_boundary[i, k], color=colour, ls=":", lw=1.6,
+                       label=f"{m.discretization}: linear loop |z| = 1")
+        b_low, b_high = (np.degrees(v) for v in m.bias_range[:, i, :, k])
+        ax_b.fill_between(T, b_low, b_high, color=colour, alpha=0.2, lw=0)
+        ax_b.plot(T, np.degrees(m.bias[i, :, k]), "o-", color=colour, ms=4)
+    ax.axhline(factor * maps[0].threshold, color="0.4", ls="--", lw=1.2, label="threshold")
+    ax.set_yscale("log")
+    ax.set_ylim(0.8 * floor, 1.5 * top)
+    ax_b.axhline(0.0, color="0.4", lw=0.8)
 
 
 def plot_sampled_responses(responses, labels=None, signal="tau"):
