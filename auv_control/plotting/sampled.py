@@ -164,7 +164,7 @@ def plot_chatter_comparison(rows, eps_index=0):
                 raise ValueError(f"eps_index = {eps_index} is out of range for a map of "
                                  f"rows[{title!r}] with {m.eps_values.size} boundary layers")
     columns = max(len(maps[0].delays) for _, maps in rows)
-    colours = {"explicit": COLOURS[1], "implicit": COLOURS[0]}
+    colours = {"explicit": COLOURS[0], "implicit": COLOURS[1]}  # as the lines in order
     with plt.rc_context(STYLE):
         fig = plt.figure(figsize=(5.6 * columns, 4.4 * len(rows) + 0.9), layout="constrained")
         grid = fig.add_gridspec(2 * len(rows), columns, height_ratios=[2.2, 1.0] * len(rows))
