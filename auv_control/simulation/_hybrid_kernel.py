@@ -39,6 +39,7 @@ import numpy as np
 
 from ..blocks.protocol import ModelRangeError
 from ..blocks.trace import TraceError, trace_block
+from ._hybrid_sides import signal_over
 from .kernel import (
     DIVERGED,
     FINISHED,
@@ -98,7 +99,7 @@ def _sampled_integrator(update, output, c_update, c_output, njit, module, n_side
 
     first_step, step, dense_coefficients, dense = _rk45(rhs, jit, inline=False)
 
-    @jit
+    @functools.partial(jit, inline="always")  # per sample: a call's argument passing costs
     def advance(t_a, t_b, last, y, times, done, states, i, rtol, atol, max_step, limit, work,
                 args):
         """Integrate from `t_a` to `t_b` (one solve_ivp); `y` becomes the state at `t_b`.
@@ -369,7 +370,8 @@ def hybrid_compiled(kernel, side, ctrl, wiring, times, samples, signals, side_co
     for j, i in wiring.measured.items():
         measured[j] = i
     for j, name in wiring.ctrl_free.items():  # the references, read at the samples
-        cref[:, j, :] = np.array([column(signals[name](tk)) for tk in samples]).T
+        values = np.asarray(signal_over(signals[name], samples), dtype=float)
+        cref[:, j, :] = np.broadcast_to(values.reshape(ns, -1), (ns, n_runs)).T
     free, tu, uv = side_inputs(wiring, side_columns, times, n_runs)
     bounds = np.append(samples[1:], times[-1])
     states = np.empty((n_runs, nxp, n_t))

@@ -191,6 +191,45 @@ def _controller_side(structure, controllers, arguments, period, delay, discretiz
                                 dict(side.params), full, shorts, law.arrays, block)
 
 
+class Signal:
+    """A loop input as a function of time, also evaluated on many times at once.
+
+    ``signal(t)`` is its value at ``t`` (a number, or an array of runs);
+    ``signal.over(times)`` its values at every entry of `times`, shape
+    ``(n_t,)`` plus the value's own shape, without a Python call per time
+    where the input is a constant or a table (a user's callable is called per time).
+    """
+
+    __slots__ = ("value", "times", "table")
+
+    def __init__(self, value, times=None, table=None):
+        self.value, self.times, self.table = value, times, table
+
+    def __call__(self, t):
+        if self.table is not None:
+            return float(np.interp(t, self.times, self.table))
+        if callable(self.value):
+            return self.value(t)
+        return self.value
+
+    def over(self, times):
+        times = np.asarray(times, dtype=float)
+        if self.table is not None:
+            return np.interp(times, self.times, self.table)
+        if callable(self.value):
+            return np.array([self.value(t) for t in times], dtype=float)
+        value = np.asarray(self.value, dtype=float)
+        return np.broadcast_to(value, times.shape + value.shape)
+
+
+def signal_over(signal, times):
+    """The values of a loop input at `times`: its :meth:`Signal.over`, or a call per time."""
+    over = getattr(signal, "over", None)
+    if over is not None:
+        return over(times)
+    return np.array([signal(t) for t in np.asarray(times, dtype=float)], dtype=float)
+
+
 def _schemes(discretization, count):
     """One discretisation (or None) per controller: one for all, or a sequence of `count`."""
     if discretization is None or isinstance(discretization, str):

@@ -23,7 +23,7 @@ from .._validation import check_choice, check_names, check_real
 from ..blocks.protocol import ModelRangeError
 from ..blocks.trace import TraceError
 from ._hybrid_kernel import compile_sampled, engine_reasons, hybrid_compiled
-from ._hybrid_sides import _delays, _sides
+from ._hybrid_sides import Signal, _delays, _sides, signal_over
 from .response import (
     DEFAULT_SOLVER,
     DIVERGENCE_LIMIT,
@@ -53,11 +53,10 @@ def _signal(name, value, times):
     """An external input as a function of time: a number, one value per time, a callable."""
     samples = _input_signal(name, value, times)  # the checks of simulate
     if callable(value):
-        return lambda t: float(value(t))
+        return Signal(lambda t: float(value(t)))
     if np.ptp(samples) == 0:
-        constant = float(samples[0])
-        return lambda t: constant
-    return lambda t: float(np.interp(t, times, samples))
+        return Signal(float(samples[0]))
+    return Signal(None, times, samples)
 
 
 def _sample_times(t0, t_end, period):
@@ -487,7 +486,7 @@ def _response(side, ctrl, wiring, times, signals, states, held, cstates, cinputs
     for i, j in wiring.drives.items():
         plant_u[i] = commands[j]
     for i, name in wiring.side_free.items():
-        plant_u[i] = np.array([signals[name](t) for t in times])
+        plant_u[i] = signal_over(signals[name], times)
     y = np.array([np.broadcast_to(np.asarray(v, dtype=float), times.shape) for v in
                   side.output(times, states, plant_u, run_params)]).reshape(-1, times.size)
     if not (np.all(np.isfinite(states)) and np.all(np.isfinite(y)) and
@@ -500,7 +499,7 @@ def _response(side, ctrl, wiring, times, signals, states, held, cstates, cinputs
             hint="the loop diverged; check period, params and gains",
         )
     outputs = np.array([y[i] if plant else commands[i] for plant, i in wiring.outputs])
-    ext = np.array([[signals[name](t) for t in times] for name in wiring.inputs]).reshape(
+    ext = np.array([signal_over(signals[name], times) for name in wiring.inputs]).reshape(
         len(wiring.inputs), times.size)
     resp = ct.TimeResponseData(
         times, outputs, np.vstack([states, cstates[:, _in_force(samples, times)]]), ext,

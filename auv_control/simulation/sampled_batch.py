@@ -12,7 +12,7 @@ from ..blocks.loop_rule import as_parts
 from ..blocks.protocol import block_of
 from ._batch_result import BatchResult, SampledBatchResult
 from ._hybrid_kernel import hybrid_compiled
-from ._hybrid_sides import _arguments, _delays, _sides
+from ._hybrid_sides import Signal, _arguments, _delays, _sides, signal_over
 from .hybrid import _held, _hybrid, _in_force, _sample_times, _solver, select_engine
 from .response import (
     DIVERGENCE_LIMIT,
@@ -217,7 +217,7 @@ def simulate_sampled_batch(
     signals = {}
     for name in wiring.inputs:
         value = given.get(name, 0.0)
-        signals[name] = value if callable(value) else (lambda t, v=value: v)
+        signals[name] = Signal(value)
     run_params = {**accepted, **run_values}
     options = _solver(solver_options, "simulate_sampled_batch")
     plant_fed = set(wiring.side_free.values())
@@ -258,8 +258,8 @@ def _batch_run(side, ctrl, wiring, controller_name, times, period, delay, signal
     for i, j in wiring.drives.items():
         plant_u[i] = commands[j].reshape(-1)
     for i, name in wiring.side_free.items():
-        value = np.array([np.broadcast_to(signals[name](t), (n_runs,)) for t in times]).T
-        plant_u[i] = value.reshape(-1)
+        value = np.asarray(signal_over(signals[name], times), dtype=float).reshape(times.size, -1)
+        plant_u[i] = np.broadcast_to(value, (times.size, n_runs)).T.reshape(-1)
     # every (run, time) pair at once: run-major, as states.reshape(nxp, -1)
     per_point = {k: (np.repeat(v, times.size) if isinstance(v, np.ndarray) else v)
                  for k, v in run_params.items()}
