@@ -3,7 +3,14 @@
 import numpy as np
 import pytest
 
-from auv_control import SimulationError, SteeringParameters, simulate_batch
+from auv_control import (
+    SimulationError,
+    SteeringParameters,
+    simulate_batch,
+    simulate_sampled_batch,
+    smc_controller,
+    steering_plant,
+)
 
 P = SteeringParameters.paper()
 
@@ -33,3 +40,13 @@ def test_the_bound_is_the_callers(engine):
     assert info.value.state["psi"] == 2.0
     with pytest.raises(ValueError, match="limit must be > 0"):
         simulate_batch([0.0, 0.1], limit=0.0)
+
+
+def test_a_sampled_batch_diverging_before_its_first_output_time_is_a_simulation_error():
+    # Outputs at 0 and 30 s only: the run diverges (one sample of delay at 0.3 s) between
+    # them, where solve_ivp's y is an empty list; the error still names where it failed.
+    with pytest.raises(SimulationError, match="failed between 7.5 and 7.8 s"):
+        simulate_sampled_batch(steering_plant(), smc_controller(),
+                                  np.linspace(0.0, 30.0, 2), period=0.3, delay=1,
+                                  x0=[0, 0, 1.0], params={"eps": np.array([0.5])},
+                                  engine="numpy")

@@ -153,8 +153,9 @@ def _run_numpy(loop, times, state0, values, signals, inputs, n_runs, method, rto
     except ModelRangeError as err:  # a block's equations left their range
         raise _left_range(err, times[0]) from err
     nx = len(labels)
-    if sol.status != 0 or sol.y.shape[1] != times.size:
-        last = sol.y[:, -1].reshape(nx, n_runs) if sol.y.size else state0
+    # solve_ivp's y is an empty list (not an array) when no output time was reached
+    if sol.status != 0 or np.shape(sol.y)[-1] != times.size:
+        last = sol.y[:, -1].reshape(nx, n_runs) if np.size(sol.y) else state0
         run = int(np.argmax(np.nan_to_num(np.abs(last), nan=np.inf).max(axis=0)))
         raise SimulationError(
             f"batched integration failed ({sol.message}); run {offset + run} has the largest "

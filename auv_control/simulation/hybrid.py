@@ -158,7 +158,8 @@ def _hybrid(side, ctrl, wiring, times, period, signals, xp0, xc0, params, option
                 t_a if err.time is None else err.time, err.state,
             ) from err
         if sol.status != 0 or sol.t.size != t_eval.size or not np.all(np.isfinite(sol.y)):
-            end = sol.y[:, -1].reshape(nxp, n_runs) if sol.y.size else xp
+            # solve_ivp's y is an empty list (not an array) when no output time was reached
+            end = sol.y[:, -1].reshape(nxp, n_runs) if np.size(sol.y) else xp
             run = int(np.argmax(np.nan_to_num(np.abs(end), nan=np.inf).max(axis=0)))
             raise SimulationError(
                 f"integration of the sampled loop failed between {t_a:.6g} and {t_b:.6g} s "
