@@ -119,7 +119,8 @@ def test_parameters_accept_exactly_the_valid_values(candidate):
 @given(st.fixed_dictionaries({k: values for k in ("a1", "a2", "beta", "eps")}))
 def test_controllers_accept_exactly_the_valid_gains(k):
     finite = all(math.isfinite(v) for v in k.values())
-    valid = finite and k["a1"] > 0 and k["a2"] >= 0 and k["beta"] > 0 and k["eps"] >= 0  # eps = 0: the relay
+    # eps = 0 is the relay sgn S (run sampled)
+    valid = finite and k["a1"] > 0 and k["a2"] >= 0 and k["beta"] > 0 and k["eps"] >= 0
     try:
         ismc_controller(**k)
     except ValueError:
