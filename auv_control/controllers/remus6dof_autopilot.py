@@ -63,7 +63,8 @@ from .._validation import check_name, check_real
 from ..blocks.protocol import Block
 from ..vehicles.actuators import THRUST_FACTOR
 from ..vehicles.remus6dof import check_remus6dof, remus6dof_steering_matrices, trim_speed
-from .laws import sliding_mode_law
+from .laws import implicit_boundary_layer, sliding_mode_law
+from .sliding_mode import relay_reason
 
 __all__ = [
     "remus6dof_heading_controller",
@@ -157,6 +158,8 @@ def remus6dof_heading_controller(
         outputs=("delta_r", "s", "e1"),
         output=output,
         params=gains,
+        implicit=implicit_boundary_layer(),
+        discontinuous=relay_reason,
     ).nlsys()
 
 

@@ -90,11 +90,6 @@ def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, inte
     gains = check_gains(gains)
     check_choice("law", law, laws)
     check_choice("boundary", boundary, tuple(BOUNDARY_LAYERS))
-    if boundary != "sat" and gains["eps"] == 0:
-        raise ValueError(
-            f"eps = 0 (the relay sgn S) needs boundary='sat', got boundary={boundary!r}: "
-            "tanh(S / 0) is not defined"
-        )
     for flag, value in (("wrap", wrap), ("feedforward", feedforward)):
         if not isinstance(value, bool):
             raise TypeError(f"{flag} must be True or False, got {value!r}")
@@ -147,14 +142,14 @@ def _controller(model, gains, law, laws, boundary, wrap, feedforward, name, inte
         output=output,
         states=["z"] if integral else (),
         params=gains,
-        discontinuous=_relay,
+        discontinuous=relay_reason,
     )
     if law == "corrected" and boundary == "sat":  # S' = -beta sat(S/eps): solved implicitly
-        block = dataclasses.replace(block, implicit=implicit_boundary_layer(block))
+        block = dataclasses.replace(block, implicit=implicit_boundary_layer())
     return block.nlsys()
 
 
-def _relay(params):
+def relay_reason(params):
     """Why the law switches discontinuously: a boundary layer of zero (the Block's check)."""
     if np.any(np.asarray(params["eps"]) == 0):
         return "eps = 0, the ideal relay sgn S"
@@ -195,7 +190,7 @@ _COMMON_DOC = """
         Switching gain [rad/s²], > 0 (default 20, Table II).
     eps : float, optional
         Boundary-layer width [rad/s], >= 0 (default 0.5, Table II). 0 is
-        the ideal relay ``sgn S`` (with ``boundary='sat'``): run it sampled
+        the ideal relay ``sgn S`` (either boundary's limit): run it sampled
         (:func:`sampled_controller`, implicitly for no chatter), since a
         continuous simulation of a relay refuses it.
     law : {laws}, optional
