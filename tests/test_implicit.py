@@ -199,7 +199,6 @@ def test_implicit_reads_the_run_s_gains():
         (lambda: ac.sampled_controller(ac.smc_controller(boundary="tanh"), 0.1,
                                        discretization="implicit"),
          "no implicit discretisation"),
-        (lambda: ac.smc_controller(eps=0.0, boundary="tanh"), "eps = 0 .* needs boundary='sat'"),
         (lambda: ac.simulate_sampled(
             ac.steering_plant(), ac.sampled_controller(ac.smc_controller(), 0.1), 1.0,
             period=0.1, discretization="implicit"),
@@ -238,3 +237,31 @@ def test_discretization_per_controller():
     with pytest.raises(ValueError, match="one per controller \\(2\\)"):
         ac.simulate_sampled(plant, [reference, smc], times, period=0.2,
                             discretization=["implicit"])
+
+
+def test_the_relay_is_either_boundary_layer_s_limit():
+    u = [0.0, 0.0, 0.0, 1e-3]  # S = 1e-3
+    for boundary in ("sat", "tanh"):
+        relay = ac.smc_controller(eps=0.0, boundary=boundary)
+        assert relay.output(0.0, [], u)[0] == pytest.approx(-M * 20.0, rel=1e-12)  # -M beta
+        batch = relay.block.output(0.0, [], [np.zeros(2), np.zeros(2), np.zeros(2),
+                                               np.array([1e-3, -1e9])], relay.params)
+        np.testing.assert_allclose(batch[0], [-M * 20.0, M * 20.0], rtol=1e-12)
+
+
+def test_an_edited_block_keeps_its_edit_implicitly():
+    # A limiter wrapped around the SMC's output (dataclasses.replace) stays in the
+    # implicit map, which is built from the block it is attached to
+    import dataclasses
+
+    smc = ac.block_of(ac.smc_controller())
+
+    def limited(t, x, u, p):
+        tau, s, e1 = smc.output(t, x, u, p)
+        return [np.clip(tau, -20.0, 20.0), s, e1]
+
+    edited = dataclasses.replace(smc, output=limited, inputs=("psi_ref", "v", "r", "psi"))
+    ctrl = ac.sampled_controller(edited, 0.2, discretization="implicit")
+    assert ctrl.input_labels[0] == "psi_ref"
+    tau = ctrl.output(0.0, [], [0.0, 0.0, 0.0, 1.0])[0]
+    assert tau == -20.0  # -M beta sat(1 / 4.5) = -37 N·m, limited

@@ -58,7 +58,7 @@ def _labels(argument, value):
 
 #: The functions a Block holds, and how each is called.
 _SIGNATURES = {"update": "f(t, x, u, params)", "output": "f(t, x, u, params)",
-               "check": "f(t, x, u, params)", "implicit": "implicit(period)",
+               "check": "f(t, x, u, params)", "implicit": "implicit(block, period)",
                "discontinuous": "discontinuous(params)"}
 
 
@@ -106,13 +106,18 @@ class Block:
         engine calls it at the output times after a run. Only for a block
         with states; default none.
     implicit : callable, optional
-        ``implicit(period)`` returning the block's *implicit* map of one
-        sample (a :class:`Block` whose ``update`` gives the next state and
-        whose ``output`` gives the outputs at a sample, reading the same
-        parameters), for ``sampled_controller(..., discretization='implicit')``.
-        The sliding-mode controllers of this package have one (their
-        switching value chosen from the predicted sliding variable); default
-        none (the block then has only the explicit discretisation).
+        ``implicit(block, period)`` returning the block's *implicit* map of
+        one sample (a :class:`Block` with the same inputs, outputs and states,
+        whose ``update`` gives the next state and whose ``output`` gives the
+        outputs at a sample, reading the same parameters), for
+        ``sampled_controller(..., discretization='implicit')``; `block` is
+        the block it is attached to (after any ``dataclasses.replace``). The
+        sliding-mode controllers of this package have one (their switching
+        value chosen from the predicted sliding variable; the boundary-layer
+        ones built from the block's own ``output``, so a wrapped output
+        stays wrapped); default none (only the explicit discretisation). A
+        map of its own equations (the super-twisting's) does not see an
+        output you replace: set ``implicit=None`` then, or give yours.
     discontinuous : callable, optional
         ``discontinuous(params)`` returning why the block's output switches
         discontinuously under these parameter values (a str, such as "sgn S

@@ -393,7 +393,7 @@ def depth_smc_controller(
         params=gains,
     )
     # sigma' = -eta sat(sigma / phi) on the nominal linear model: implicit as phi + T eta
-    implicit = implicit_boundary_layer(block, width="phi_z", gain="eta_z")
+    implicit = implicit_boundary_layer(width="phi_z", gain="eta_z")
     return dataclasses.replace(block, implicit=implicit).nlsys()
 
 

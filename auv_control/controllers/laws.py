@@ -38,16 +38,20 @@ _TINY = 1e-300
 
 
 def _switching(s, eps, boundary_layer):
-    """The switching value ``boundary(S / eps)``; for ``'sat'`` and ``eps = 0`` the relay sgn S.
+    """The switching value ``boundary(S / eps)``; for ``eps = 0`` the relay sgn S, its limit.
 
     ``sat(S / eps) = S / max(|S|, eps)``: the same number for ``eps > 0``
     (``S / eps`` inside the layer, exactly ±1 outside), and ``sgn S`` for
     ``eps = 0``, with no division by zero, on floats, arrays and traced values.
+    ``tanh(S / eps)`` with eps floored at a tiny width: ``sgn S`` for ``eps = 0``.
     """
-    if boundary_layer is not _sat:
-        return boundary_layer(s / eps)
     if isinstance(s, float) and isinstance(eps, float):
-        return clip(s / eps, -1.0, 1.0) if eps > 0.0 else float(np.sign(s))
+        if eps > 0.0:
+            return clip(s / eps, -1.0, 1.0) if boundary_layer is _sat else boundary_layer(s / eps)
+        return float(np.sign(s))
+    if boundary_layer is not _sat:
+        with np.errstate(over="ignore"):  # |S| / 1e-300 may pass the largest float: tanh = ±1
+            return boundary_layer(s / np.maximum(eps, _TINY))
     return s / np.maximum(np.maximum(np.abs(s), eps), _TINY)
 
 
@@ -123,8 +127,7 @@ def sliding_mode_law(
     beta : float or ndarray
         Switching gain [rad/s²], > 0.
     eps : float or ndarray
-        Boundary-layer width [rad/s], >= 0 (0: the ideal relay ``sgn S``,
-        with ``'sat'`` only).
+        Boundary-layer width [rad/s], >= 0 (0: the ideal relay ``sgn S``).
     boundary : {'sat', 'tanh'}, optional
         Boundary-layer function; ``'sat'`` (the paper's) by default.
     law : {'corrected', 'reused', 'sign-fixed', 'printed'}, optional
@@ -221,7 +224,7 @@ def desired_yaw_acceleration(
     a1, a2, beta, eps : float or ndarray
         Surface slope [1/s], integral gain [1/s²] (0 for the SMC), switching
         gain [rad/s²] and boundary-layer width [rad/s] (``eps = 0``: the
-        relay ``sgn S``, with ``'sat'`` only).
+        relay ``sgn S``).
     boundary : {'sat', 'tanh'}, optional
         Boundary-layer function (default ``'sat'``).
     wrap : bool, optional
@@ -286,7 +289,7 @@ def fin_sliding_mode_law(
     a1, a2, beta, eps : float or ndarray
         Surface slope [1/s], integral gain [1/s²] (0 for the SMC), switching
         gain [rad/s²] and boundary-layer width [rad/s] (``eps = 0``: the
-        relay ``sgn S``, with ``'sat'`` only).
+        relay ``sgn S``).
     boundary : {'sat', 'tanh'}, optional
         Boundary-layer function (default ``'sat'``).
     wrap : bool, optional
@@ -328,8 +331,8 @@ def fin_sliding_mode_law(
     return (rdot_c - a) / b, s, e1
 
 
-def implicit_boundary_layer(block, width="eps", gain="beta"):
-    r"""``implicit(period)`` of a boundary-layer law, its implicit map of a sample (private).
+class implicit_boundary_layer:  # noqa: N801 (a callable, named for what it gives)
+    r"""``Block.implicit`` of a boundary-layer law: its implicit map of one sample (private).
 
     For a law whose sliding variable obeys :math:`\dot S = -\beta\,
     \mathrm{sat}(S/\varepsilon)` on its nominal model, the map of one sample
@@ -343,14 +346,26 @@ def implicit_boundary_layer(block, width="eps", gain="beta"):
     (\varepsilon + T\beta)`, for every period; with :math:`\varepsilon = 0`
     it is dead-beat (:math:`S_{k+1} = 0` once :math:`|S_k| \le T\beta`).
 
-    `block` is the continuous controller; the map keeps its names and
-    parameters, advances its states by forward Euler (as the explicit map
-    does) with the widened width, and reads `width` and `gain` from the
-    parameters at each sample (so a batch's gains per run still apply).
+    Called as ``implicit(block, period)`` with the block it is attached to,
+    so that a block edited by ``dataclasses.replace`` (a limiter wrapped
+    around its output) keeps its edit: the map calls the block's own
+    ``output`` and ``update`` with the widened width, advances the states by
+    forward Euler (as the explicit map does) and reads `width` and `gain`
+    from the parameters at each sample (so a batch's gains per run apply).
     """
-    output, update, n = block.output, block.update, len(block.states)
 
-    def implicit(period):
+    __slots__ = ("width", "gain")
+
+    def __init__(self, width="eps", gain="beta"):
+        self.width, self.gain = width, gain
+
+    def __reduce__(self):
+        return (implicit_boundary_layer, (self.width, self.gain))
+
+    def __call__(self, block, period):
+        output, update, n = block.output, block.update, len(block.states)
+        width, gain = self.width, self.gain
+
         def widened(p):
             return {**p, width: p[width] + period * p[gain]}
 
@@ -363,5 +378,3 @@ def implicit_boundary_layer(block, width="eps", gain="beta"):
 
         return dataclasses.replace(block, update=step if n else None, output=out, check=None,
                                    implicit=None, discontinuous=None)
-
-    return implicit

@@ -321,7 +321,9 @@ def sta_controller(
     def update(t, x, u, params):
         return [-params["k2"] * np.sign(law(x, u, params)[1])]
 
-    def implicit(period):
+    def implicit(block, period):
+        # Its own closed form (not built from block's functions: a replaced output
+        # is refused by sampled_controller, which compares the names)
         def step_law(x, u, params):
             if feedforward:
                 psi_d, r_d, rdot_d, v, r, psi = u

@@ -154,7 +154,16 @@ def _implicit(controller, period, argument):
     if isinstance(controller, Block) or isinstance(getattr(controller, "block", None), Block):
         block = block_of(controller, argument)
         if block.implicit is not None:
-            step = block.implicit(period)
+            step = block.implicit(block, period)
+            names = ("inputs", "outputs", "states")
+            if any(getattr(step, k) != getattr(block, k) for k in names):
+                raise ValueError(
+                    f"{argument} {block.name!r}: its implicit map has the inputs, outputs and "
+                    f"states {tuple(getattr(step, k) for k in names)}, the block "
+                    f"{tuple(getattr(block, k) for k in names)}: the block was changed after "
+                    "its implicit map was made; give it implicit=None (explicit only) or an "
+                    "implicit map of its own"
+                )
             return dataclasses.replace(step, name=block.name, params=dict(block.params))
         what = f"{argument} {block.name!r} has no implicit discretisation"
     else:
@@ -168,7 +177,9 @@ def _implicit(controller, period, argument):
 
 
 def check_discretization(discretization):
-    """Return `discretization` if it is one of :data:`DISCRETIZATIONS`; else raise."""
+    """Return `discretization` if it is one of :data:`DISCRETIZATIONS` (None: explicit)."""
+    if discretization is None:
+        return "explicit"
     return check_choice("discretization", discretization, DISCRETIZATIONS)
 
 
@@ -295,7 +306,8 @@ def sampled_controller(controller, period, *, delay=0, discretization="explicit"
     too) and depth SMC this is the same law with the layer's width read as
     ``eps + T beta``: on the nominal model ``S_{k+1} = S_k eps / (eps + T
     beta)`` inside the layer, whatever ``T`` (the explicit law's ``1 - T
-    beta / eps`` flips sign past ``T = 2 eps / beta`` and chatters), and
+    beta / eps`` turns negative past ``T = eps / beta`` and passes -1, a
+    growing alternation, past ``T = 2 eps / beta``), and
     dead-beat for ``eps = 0``. For the super-twisting it is the closed-form
     solution of Brogliato, Polyakov & Efimov (2020). The theory page derives
     both.
@@ -316,7 +328,7 @@ def sampled_controller(controller, period, *, delay=0, discretization="explicit"
         Computation delay in whole samples, >= 0 (default 0: the command is
         applied at the sample it was computed from).
     discretization : {'explicit', 'implicit'}, optional
-        ``'explicit'`` (default): forward Euler of the continuous law, the
+        ``'explicit'`` (default, also for None): forward Euler of the continuous law, the
         switching value from the sample's own sliding variable.
         ``'implicit'``: the block's implicit map (:attr:`Block.implicit`),
         for :func:`smc_controller` and :func:`ismc_controller` (``law =
@@ -384,7 +396,7 @@ def sampled_controller(controller, period, *, delay=0, discretization="explicit"
     """
     period = _check_period(period)
     delay = _check_delay(delay)
-    check_discretization(discretization)
+    discretization = check_discretization(discretization)
     step, _, arrays = discrete_map(controller, period, discretization=discretization)
     name = step.name if name is None else check_name("name", name)
     law = _SampledLaw(step, delay, arrays, discretization)
