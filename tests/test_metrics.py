@@ -241,3 +241,12 @@ def test_response_metrics_rejections():
     resp = simulate(loop, np.linspace(0, 1, 11), x0=[0, 0, 1.0])
     found, given = response_metrics(resp, tail=0.5), response_metrics(resp, eps=0.5, tail=0.5)
     np.testing.assert_equal(found, given)  # (nan == nan here: 1 s is too short to settle)
+
+
+def test_the_relay_reaches_its_surface_where_s_crosses_zero():
+    # eps = 0: |s| <= 0 is never met by a sampled relay, which crosses zero between
+    # samples; the reaching time is the first crossing, interpolated: s = 1 - t, s = -1 + t
+    t = np.linspace(0.0, 3.0, 7)  # every 0.5 s: both crossings fall between samples
+    s = np.stack([1.0 - 1.1 * t, -1.0 + 0.8 * t])
+    m = metrics_from_arrays(t, s, s, 0 * s, eps=0.0, tail=1.0)
+    np.testing.assert_allclose(m["reaching_time"], [1.0 / 1.1, 1.0 / 0.8], rtol=1e-12)

@@ -112,12 +112,16 @@ def _settling_time(t, abs_e1, band):
     return np.where(last == n_t - 1, np.nan, settle)
 
 
-def _reaching_time(t, abs_s, eps):
-    inside = abs_s <= eps[:, None]
+def _reaching_time(t, s, eps):
+    # |S| reaching the layer; for a relay (eps = 0) S reaching or crossing zero: S taken
+    # with the sign that makes it positive at the start, so it reaches 0 from above
+    relay = (eps == 0)[:, None]
+    x = np.where(relay, s * np.sign(s[:, :1]), np.abs(s))
+    inside = x <= eps[:, None]
     first = np.argmax(inside, axis=-1)
     k = np.clip(first - 1, 0, t.size - 2)
-    a = np.take_along_axis(abs_s, k[..., None], axis=-1)[..., 0]
-    b = np.take_along_axis(abs_s, (k + 1)[..., None], axis=-1)[..., 0]
+    a = np.take_along_axis(x, k[..., None], axis=-1)[..., 0]
+    b = np.take_along_axis(x, (k + 1)[..., None], axis=-1)[..., 0]
     reach = np.where(first == 0, t[0], _crossing(t, a, b, eps, k))
     return np.where(inside.any(axis=-1), reach, np.nan)
 
@@ -173,7 +177,9 @@ def metrics_from_arrays(time, e1, s, tau, eps, tail=5.0):
         ``'reaching_time'`` [s]
             The first time :math:`|s| \le \varepsilon` (the boundary layer is
             reached), linearly interpolated; ``t0`` if it starts inside;
-            ``nan`` if never.
+            ``nan`` if never. For :math:`\varepsilon = 0` (the relay) the
+            first time :math:`s` reaches or crosses zero (a sampled relay
+            crosses it between samples and rarely lands on it).
         ``'peak_moment'`` [N·m]
             :math:`\max_t |\tau(t)|`.
         ``'control_energy'`` [N²·m²·s]
@@ -258,7 +264,7 @@ def metrics_from_arrays(time, e1, s, tau, eps, tail=5.0):
         "overshoot": overshoot,
         "steady_state_error_mean": ss_mean,
         "steady_state_error_max": ss_max,
-        "reaching_time": _reaching_time(t, np.abs(s), np.broadcast_to(eps, (n,))),
+        "reaching_time": _reaching_time(t, s, np.broadcast_to(eps, (n,))),
         "peak_moment": np.abs(tau).max(axis=-1),
         "control_energy": _trapezoid(tau**2, t),
         "chattering": np.sum(np.abs(np.diff(tau, axis=-1)), axis=-1) / duration,
