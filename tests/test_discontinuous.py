@@ -154,12 +154,24 @@ def test_a_users_block_that_does_not_switch_under_the_runs_params_runs():
     assert np.all(resp.outputs["tau"] == 0.0)
 
 
-def test_a_switching_plant_side_block_is_refused_even_sampled(no_integration):
-    # period samples the controllers only: an actuator that switches is still integrated
-    # continuously, so it is refused, and the message says why the period does not help.
-    relay = Block("relay", inputs=["tau_c"], outputs=["tau"],
-                  output=lambda t, x, u, p: [30.0 * np.sign(u[0])],
-                  discontinuous=lambda p: "sgn tau_c of the relay actuator")
+def relay_actuator():
+    return Block("relay", inputs=["tau_c"], outputs=["tau"],
+                 output=lambda t, x, u, p: [30.0 * np.sign(u[0])],
+                 discontinuous=lambda p: "sgn tau_c of the relay actuator")
+
+
+def test_a_switching_actuator_is_refused_continuous(no_integration):
     with pytest.raises(ValueError, match=r"block 'relay' .*\(sgn tau_c of the relay "
-                                         r"actuator\).*only the controllers run sampled"):
-        simulate_batch(5.0, actuator=relay, period=0.01)
+                                         r"actuator\)"):
+        simulate_batch(5.0, actuator=relay_actuator())
+
+
+def test_a_switching_actuator_runs_sampled_as_in_simulate_sampled():
+    # Driven by the held command it switches only at the samples: nothing grinds, and
+    # simulate_batch(period=) runs it as simulate_sampled does.
+    times = np.linspace(0.0, 1.0, 11)
+    batch = simulate_batch(times, actuator=relay_actuator(), period=0.01, x0=[0, 0, 1.0])
+    one = ac.simulate_sampled(steering_plant(), ac.smc_controller(), times, period=0.01,
+                              actuator=relay_actuator(), x0=[0, 0, 1.0], engine="numpy")
+    np.testing.assert_allclose(batch.outputs["psi"][0], one.outputs["psi"], rtol=0,
+                               atol=1e-9)

@@ -44,12 +44,6 @@ REMEDIES = {
     ),
 }
 
-#: The remedy for a block that stays continuous in a sampled run (plant side).
-PLANT_SIDE = ("only the controllers run sampled (period): the plant and its actuators are "
-              "integrated continuously, so give this block a continuous equation (a "
-              "boundary layer)")
-
-
 def _named_blocks(part, name=None):
     """``(system name, Block)`` of every block inside `part`, depth first."""
     if isinstance(part, ct.InterconnectedSystem):
@@ -66,7 +60,7 @@ def _named_blocks(part, name=None):
     yield (part.name if name is None else name), part  # a compose() asks its own parts
 
 
-def refuse_discontinuous(parts, params, caller, what, remedy=None):
+def refuse_discontinuous(parts, params, caller, what):
     """Raise ValueError if a block of `parts` switches discontinuously under `params`.
 
     Parameters
@@ -80,8 +74,6 @@ def refuse_discontinuous(parts, params, caller, what, remedy=None):
         The refusing function, a key of :data:`REMEDIES`.
     what : str
         What it refuses, for the message (``"system 'auv_loop'"``).
-    remedy : str, optional
-        What to do instead; default ``REMEDIES[caller]``.
     """
     for name, block in (pair for part in parts for pair in _named_blocks(part)):
         if block.discontinuous is None:
@@ -92,17 +84,17 @@ def refuse_discontinuous(parts, params, caller, what, remedy=None):
             raise ValueError(
                 f"{caller} refuses {what}: its block {name!r} switches discontinuously "
                 f"({reason}), and in a continuous simulation {WHY}; "
-                f"{REMEDIES[caller] if remedy is None else remedy}"
+                f"{REMEDIES[caller]}"
             )
 
 
 def refuse_batch(plant_side, controllers, params, caller, period, what="the loop"):
     """:func:`refuse_discontinuous` for the batch engine's parts.
 
-    With a `period` the controllers run sampled (a switching law is fine
-    there) and only the plant side, still integrated continuously, is asked.
+    With a `period` the loop is the sampled one of :func:`simulate_sampled`:
+    the controllers run at the samples, and the plant side is integrated
+    between them under held commands, so nothing is refused there (as
+    :func:`simulate_sampled` refuses nothing).
     """
     if period is None:
         refuse_discontinuous([*plant_side, *controllers], params, caller, what)
-    else:
-        refuse_discontinuous(plant_side, params, caller, what, PLANT_SIDE)
