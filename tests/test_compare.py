@@ -22,6 +22,7 @@ from auv_control import (
     simulate,
     simulate_batch,
     simulate_sampled,
+    sta_controller,
     steering_plant,
     yaw_inertia,
 )
@@ -349,3 +350,10 @@ def test_command_writes_the_report(tmp_path, capsys):
     assert rows[-1].startswith("smc implicit 100 ms,smc,implicit,0.1,|tau| <= 50 N·m,")
     text = (out / "compare.md").read_text()
     assert "| smc | continuous |" in text and "| smc | implicit, 100 ms |" in text
+
+
+def test_a_case_label_given_twice_is_refused():
+    # The super-twisting's continuous stand-in is its implicit law at fast_period: a
+    # sampled case at the same period would overwrite it in the tables
+    with pytest.raises(ValueError, match=r"the case 'sta implicit 1 ms' comes twice"):
+        compare({"sta": sta_controller()}, periods=(0.001,), fast_period=0.001)

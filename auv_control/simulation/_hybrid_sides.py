@@ -234,7 +234,12 @@ def _schemes(discretization, count):
     """One discretisation (or None) per controller: one for all, or a sequence of `count`."""
     if discretization is None or isinstance(discretization, str):
         return [discretization] * count
-    if not isinstance(discretization, (list, tuple)) or len(discretization) != count:
+    if not isinstance(discretization, (list, tuple)):
+        raise TypeError(
+            f"discretization must be 'explicit', 'implicit', None, or a list of them, one per "
+            f"controller, got {discretization!r} of type {type(discretization).__name__}"
+        )
+    if len(discretization) != count:
         raise ValueError(
             f"discretization must be 'explicit', 'implicit', None, or a list of them, one per "
             f"controller ({count}), got {discretization!r}"

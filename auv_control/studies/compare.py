@@ -36,8 +36,8 @@ The cases (:func:`compare`): every controller on every scenario
   ``discontinuous``: the super-twisting's ``z' = -k2 sgn S``) cannot be
   integrated so (the adaptive step collapses at every sign change, and a
   fixed step tabulates its own artefact: a fixed-step RK4 of 2 ms held the
-  super-twisting at ``-1.47`` N·m and ``5e-5`` rad off with no disturbance
-  at all); it runs as it runs, sampled, and its continuous case is the
+  super-twisting at a steady moment and heading error with no disturbance
+  at all, shrinking with the step); it runs as it runs, sampled, and its continuous case is the
   sampled law at a fast period (``fast_period``, 1 ms by default), implicit
   where it has an implicit form (explicit otherwise), and labelled so;
 - **sampled**, through the public :func:`simulate_sampled_batch`: the
@@ -667,9 +667,16 @@ def compare(controllers=None, *, scenarios=None, T=30.0, periods=DEFAULT_PERIODS
                     if name not in omitted:
                         omitted.append(name)
                     continue
-                cases.setdefault(_label(name, kind, period), {
-                    "controller": name, "discretization": kind, "period": period,
-                    "group": "sampled"})
+                label = _label(name, kind, period)
+                if label in cases:
+                    raise ValueError(
+                        f"periods: the case {label!r} comes twice (period = {period!r} s "
+                        f"prints as another period, or equals fast_period = {fast_period!r} "
+                        f"s, the fast sampled case of a switching controller); give "
+                        "distinct periods, apart from fast_period"
+                    )
+                cases[label] = {"controller": name, "discretization": kind, "period": period,
+                                "group": "sampled"}
 
     every = compare_scenarios(model)
     chosen = _scenarios(scenarios, [s["name"] for s in every])

@@ -554,7 +554,7 @@ def fly_mission(
     inputs = dict(parts.inputs)
     if current is not None and current.varying:  # the plant's input V_c: its seeded series
         inputs["V_c"] = current.speed_series(times)
-    check_discretization(discretization)
+    discretization = check_discretization(discretization)
     schemes = [discretization if block_of(c).implicit is not None else "explicit"
                for c in parts.controllers]
     resp = simulate_sampled(parts.plant, list(parts.controllers), times, period=period,
