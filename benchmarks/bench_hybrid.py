@@ -62,7 +62,7 @@ largest magnitude; ``simulate_sampled``'s response (its states and its
 
 Run:  python benchmarks/bench_hybrid.py [--repeats 7] [--quick] [--out FILE]
 
-``--quick`` (for CI) runs the agreement checks on 2 s, cases (a) and (c)
+``--quick`` (for CI) runs the agreement checks on 2 s, case (c)
 only (each compiled loop compiles some 10 s on a fresh cache), and prints no
 speed figures. With ``--out`` the same lines are also written to FILE; the
 docs include ``docs/_static/bench_hybrid.txt``, written that way.
@@ -307,7 +307,7 @@ CASES = {
     "d": ("(d) ISMC, implicit", ismc_controller, "implicit", ismc_implicit,
           ("a1", "a2", "beta", "eps")),
 }
-QUICK_CASES = ("a", "c")
+QUICK_CASES = ("c",)  # the implicit super-twisting: the explicit SMC is the tests'
 
 
 def compiled_call(name, times):

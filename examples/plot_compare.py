@@ -46,9 +46,10 @@ for name, controller in controllers.items():
 
 # %%
 # Run the nine scenarios for every case: each controller continuous, then
-# sampled at each period, explicit and implicit (the PID and LQR, linear
-# continuous laws, have no implicit form). A minute or two.
-result = compare(controllers)
+# sampled at 100 ms, explicit and implicit (the PID and LQR, linear
+# continuous laws, have no implicit form). ``auv-control compare`` samples at
+# 20, 50 and 100 ms by default; 100 ms is where the explicit laws chatter.
+result = compare(controllers, periods=(0.1,))
 print("cases:", ", ".join(result.cases))
 print(compare_markdown(result))
 
