@@ -265,3 +265,12 @@ def test_an_edited_block_keeps_its_edit_implicitly():
     assert ctrl.input_labels[0] == "psi_ref"
     tau = ctrl.output(0.0, [], [0.0, 0.0, 0.0, 1.0])[0]
     assert tau == -20.0  # -M beta sat(1 / 4.5) = -37 N·m, limited
+
+
+def test_the_6dof_heading_law_is_implicit_with_the_widened_layer():
+    heading = ac.remus6dof_heading_controller()
+    period, p = 0.05, heading.params
+    implicit = ac.sampled_controller(heading, period, discretization="implicit")
+    u = [np.radians(10.0), 0.01, -0.02, 0.0]
+    widened = heading.output(0.0, [], u, params={"eps": p["eps"] + period * p["beta"]})
+    np.testing.assert_array_equal(implicit.output(0.0, [], u), widened)
