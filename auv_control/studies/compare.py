@@ -389,9 +389,9 @@ def _measured(controller, argument):
         )
 
     implicit = None
-    if block.implicit is not None:
-        def implicit(period):
-            return wrap(block.implicit(period))
+    if block.implicit is not None:  # the law's own map (the STA's is its closed form), wrapped
+        def implicit(_, period):
+            return wrap(block.implicit(block, period))
 
     return dataclasses.replace(wrap(block), implicit=implicit)
 
