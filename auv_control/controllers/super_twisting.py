@@ -305,11 +305,15 @@ def sta_controller(
     inertia = yaw_inertia(nominal)
     reference = ["psi_d", "r_d", "rdot_d"] if feedforward else ["psi_d"]
 
-    def law(x, u, params):
+    def signals(u):
+        """``(psi_d, r_d, rdot_d, v, r, psi)``: the inputs, the rates 0 without feedforward."""
         if feedforward:
-            psi_d, r_d, rdot_d, v, r, psi = u
-        else:
-            (psi_d, v, r, psi), r_d, rdot_d = u, 0.0, 0.0
+            return u
+        psi_d, v, r, psi = u
+        return psi_d, 0.0, 0.0, v, r, psi
+
+    def law(x, u, params):
+        psi_d, r_d, rdot_d, v, r, psi = signals(u)
         acceleration, s, e1 = super_twisting_acceleration(
             psi_d, r_d, rdot_d, r, psi, x[0], params["a1"], params["k1"], wrap
         )
@@ -322,14 +326,11 @@ def sta_controller(
         return [-params["k2"] * np.sign(law(x, u, params)[1])]
 
     def implicit(block, period):
-        # Its own closed form (not built from block's functions: a replaced output
-        # is refused by sampled_controller, which compares the names)
+        # Its own closed form, not built from block's functions: an output replaced
+        # with dataclasses.replace is not seen (the Block's implicit docstring says so)
         def step_law(x, u, params):
-            if feedforward:
-                psi_d, r_d, rdot_d, v, r, psi = u
-            else:
-                (psi_d, v, r, psi), r_d, rdot_d = u, 0.0, 0.0
-            # S and e1 as the explicit law has them (its z-term is replaced below)
+            psi_d, r_d, rdot_d, v, r, psi = signals(u)
+            # S and e1 as the explicit law has them; the |S|^(1/2) and z terms become nu
             _, s, e1 = super_twisting_acceleration(
                 psi_d, r_d, rdot_d, r, psi, 0.0, params["a1"], 0.0, wrap)
             z_next, nu = implicit_twisting(s, x[0], params["k1"], params["k2"], period)
