@@ -448,13 +448,7 @@ def _coefficients(plant, box, coefficients):
 
 def _output_times(duration, window, period):
     """Every sample instant (the same floats as the loop's) and the final window densely
-    (16 points a period, for the time average of the heading).
-
-    With an output time at each sample, every interval the hybrid loop integrates starts
-    at one: a run that reaches the divergence bound before the next output time then
-    still raises SimulationError (``solve_ivp`` returns ``y`` as an empty list when a
-    terminal event fires before its first ``t_eval``, which ``hybrid.py`` reads with
-    ``sol.y.size``)."""
+    (16 points a period, for the time average of the heading)."""
     tail = np.linspace(duration - window, duration, int(np.ceil(16 * window / period)) + 1)
     return np.union1d(_sample_times(0.0, duration, period), tail)
 
